@@ -12,7 +12,7 @@ import time
 import numpy as np
 
 from crane_sim.integrate import simulate
-from crane_sim.models import make_model
+from crane_sim.registry import make_model
 from crane_sim.offline import run_acceleration_profile, run_commands
 from crane_sim.plant import Plant
 

@@ -2,7 +2,7 @@
 
 :func:`crane_sim.integrate.simulate` uses this when a C compiler is available (``cc``) and no Python callback
 (generalized disturbance force) is needed; otherwise the numpy path runs. Both integrate the identical
-M(q), h(q, q') from :func:`crane_sim.lagrange.derive` with the same RK4 step, the same partitioned solve for
+M(q), h(q, q') from :func:`crane_sim.derivation.derive` with the same RK4 step, the same partitioned solve for
 prescribed accelerations and the same input interpolation (a test checks they agree). Set
 ``CRANE_SIM_BACKEND=numpy`` to disable it. Shared objects are cached in ``$CRANE_SIM_CACHE`` (default
 ``~/.cache/crane_sim``), keyed by a hash of the generated source.
@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 import sympy as sp
 
-from .lagrange import CompiledModel
+from .derivation import CompiledModel
 
 _MODES = {"force": 0, "acceleration": 1, "velocity": 2}
 #: -fno-math-errno lets the compiler fuse sin/cos pairs (no effect on the values); no fast-math

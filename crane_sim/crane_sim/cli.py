@@ -16,7 +16,7 @@ import sys
 import numpy as np
 from crane_description import CraneConfigError, available, load
 
-from .models import MODEL_NAMES
+from .registry import MODEL_NAMES
 from .offline import SimResult, run_acceleration_profile
 
 

@@ -1,7 +1,7 @@
 """Axis drives: what the plant receives for one axis each physics step.
 
 Every drive has ``update(command, state, dt) -> AxisInput``, where AxisInput is the plant's
-:class:`crane_sim.model.AxisInput` (``mode`` "force" N or "acceleration" m/s², ``value``); the plant applies the
+:class:`crane_sim.numeric_model.AxisInput` (``mode`` "force" N or "acceleration" m/s², ``value``); the plant applies the
 returned input for the next step of ``dt`` seconds:
 
 - :class:`ForceDrive`: the command is a force (N), clipped to ±max_force -> ``AxisInput("force", F)``.
@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 from crane_description.model import Axis
 
-from .model import ACCELERATION, FORCE, AxisInput  # the plant's input type: AxisInput(mode, value)
+from .numeric_model import ACCELERATION, FORCE, AxisInput  # the plant's input type: AxisInput(mode, value)
 
 @dataclass(frozen=True)
 class AxisState:

@@ -21,7 +21,7 @@ Plant protocol, once per physics step for each axis with friction::
     if out.stuck:  prescribe acceleration 0 on the axis and set its velocity to 0
     else:          apply applied_force + out.force as the axis force
 
-:func:`friction_axis_force` runs this protocol on a :class:`crane_sim.model.CraneModel` (scalar or batched).
+:func:`friction_axis_force` runs this protocol on a :class:`crane_sim.numeric_model.CraneModel` (scalar or batched).
 """
 from __future__ import annotations
 
@@ -115,7 +115,7 @@ class StickSlipFriction:
 def friction_axis_force(model, q: np.ndarray, qd: np.ndarray, axis: str, applied: ArrayLike,
                         friction: StickSlipFriction, inputs: dict | None = None,
                         generalized: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """The plant protocol above for one step of a :class:`crane_sim.model.CraneModel` (scalar or batched).
+    """The plant protocol above for one step of a :class:`crane_sim.numeric_model.CraneModel` (scalar or batched).
 
     Asks the model for the axis' holding force (prescribed acceleration 0, other ``inputs`` and ``generalized``
     forces as given), updates ``friction`` and returns (friction force N to add to ``applied`` as the axis force
@@ -123,7 +123,7 @@ def friction_axis_force(model, q: np.ndarray, qd: np.ndarray, axis: str, applied
     axis velocity in ``qd`` is set to 0 in place, so a batch with mixed stuck/sliding scenarios can be integrated
     with one force input per axis (the holding force is frozen over the step: O(dt²) drift, reset each step).
     """
-    from .model import ACCELERATION, AxisInput  # local: keeps this module usable without the model stack
+    from .numeric_model import ACCELERATION, AxisInput  # local: keeps this module usable without the model stack
 
     i = model.axis_index(axis)
     hold_inputs = dict(inputs or {})

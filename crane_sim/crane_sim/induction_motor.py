@@ -34,7 +34,7 @@ from dataclasses import dataclass
 from crane_description.model import Axis, InductionMotor
 
 from .drives import AxisState
-from .model import FORCE, AxisInput
+from .numeric_model import FORCE, AxisInput
 
 
 @dataclass(frozen=True)

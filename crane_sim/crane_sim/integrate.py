@@ -1,4 +1,4 @@
-"""Fixed-step RK4 integration of a :class:`~crane_sim.model.CraneModel`, scalar or batched.
+"""Fixed-step RK4 integration of a :class:`~crane_sim.numeric_model.CraneModel`, scalar or batched.
 
 The state is (q, q'); the classical 4th-order Runge–Kutta method advances it by ``dt`` (default physics step
 1 ms). Axis inputs may change within a step: :func:`simulate` evaluates each axis value at the RK4 stage times
@@ -12,7 +12,7 @@ from typing import Callable, Mapping
 
 import numpy as np
 
-from .model import AxisInput, CraneModel, Inputs
+from .numeric_model import AxisInput, CraneModel, Inputs
 
 
 

@@ -4,7 +4,7 @@ Frames (DESIGN.md, REP-103): world x along the trolley girder, y along the gantr
 Hook frame (crane_description.ImuMount): z along the rope toward the trolley, x toward world +x when the hook
 hangs at rest; so at rest ``R_world_hook`` is the identity and an accelerometer on the hook reads +g on z.
 
-Every plant model in :mod:`crane_sim.models` returns one of these from ``hook_kinematics(q, qd, qdd)``.
+Every plant model in :mod:`crane_sim.registry` returns one of these from ``hook_kinematics(q, qd, qdd)``.
 """
 from __future__ import annotations
 

@@ -20,8 +20,8 @@ from crane_description import Crane, double_pendulum_modes, pendulum_period
 
 from .integrate import simulate
 from .metrics import max_in_window, residual_window, sway_series
-from .model import CraneModel
-from .models import make_model
+from .numeric_model import CraneModel
+from .registry import make_model
 
 STATE_KEYS = ("trolley", "trolley_velocity", "bridge", "bridge_velocity", "rope_length", "rope_rate", "hoist",
               "hoist_velocity", "sway_x", "sway_x_rate", "sway_y", "sway_y_rate", "load_sway_x", "load_sway_x_rate",

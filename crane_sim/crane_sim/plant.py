@@ -24,7 +24,7 @@ import numpy as np
 
 from .integrate import rk4_step, simulate
 from .kinematics import HookKinematics
-from .model import ACCELERATION, FORCE, AxisInput, CraneModel, Inputs, Solution
+from .numeric_model import ACCELERATION, FORCE, AxisInput, CraneModel, Inputs, Solution
 
 InputHook = Callable[[float, "Plant", dict], dict]
 ForceHook = Callable[[float, "Plant"], "np.ndarray | None"]
@@ -173,7 +173,7 @@ def make_plant(crane, model: str = "planar", *, physics_dt: float = 1e-3, with_f
     from crane_description import Crane, load
 
     from .friction import FrictionParams, StickSlipFriction
-    from .models import make_model
+    from .registry import make_model
 
     c = load(crane) if isinstance(crane, str) else crane
     assert isinstance(c, Crane)

@@ -1,5 +1,5 @@
 """Reproduction of Kress & Noakes (seed 004): Table 2 (stiction/Coulomb friction), the length-factor residual
-curve (Fig. 3) and the steady-state angle, on this project's planar plant (crane_sim.models "planar", the
+curve (Fig. 3) and the steady-state angle, on this project's planar plant (crane_sim.registry "planar", the
 trolley–pendulum of 000/004 eq. 13 without the small-angle simplification) with crane_description "ornl_overhead"
 (M = 1000 kg, m = 10 kg, L = 10 m, g = 10 m/s²).
 
@@ -34,8 +34,8 @@ from crane_description.physics import force_input_frequency, length_factor_resid
 from .drives import SpeedQuantizer
 from .friction import FrictionParams, StickSlipFriction, friction_axis_force
 from .integrate import rk4_step
-from .model import FORCE, AxisInput
-from .models import make_model
+from .numeric_model import FORCE, AxisInput
+from .registry import make_model
 
 CRANE = "ornl_overhead"
 ZETA = 0.5  #: 004 eq. (18) damping ratio

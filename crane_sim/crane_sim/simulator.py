@@ -23,8 +23,8 @@ from crane_description import Crane, load
 from .disturbances import Gust, PayloadMassChange, WindForce
 from .drives import AxisState, VelocityDrive, make_drive
 from .faults import Dropout, FrozenValue, NanBurst
-from .model import ACCELERATION, FORCE, AxisInput
-from .models import MODEL_NAMES
+from .numeric_model import ACCELERATION, FORCE, AxisInput
+from .registry import MODEL_NAMES
 from .plant import Plant, make_plant
 from .sensors import Encoder, EncoderReading, HookImu, ImuSample, imu_spec
 

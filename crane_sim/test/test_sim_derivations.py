@@ -4,8 +4,8 @@ import math
 import numpy as np
 import pytest
 
-from crane_sim.model import acceleration, force
-from crane_sim.models import make_model
+from crane_sim.numeric_model import acceleration, force
+from crane_sim.registry import make_model
 
 RNG = np.random.default_rng(7)
 TOL = 1e-8

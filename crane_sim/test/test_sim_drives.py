@@ -11,8 +11,8 @@ from crane_sim.drives import AxisState, ForceDrive, SpeedQuantizer, VelocityDriv
 from crane_sim.induction_motor import (InductionMotorDrive, MotorCoefficients, rated_phase_peak, rk4_flux,
                                        steady_state_torque, torque)
 from crane_sim.integrate import rk4_step
-from crane_sim.model import AxisInput
-from crane_sim.models import make_model
+from crane_sim.numeric_model import AxisInput
+from crane_sim.registry import make_model
 
 
 def drive_trolley(model, drive, command, t_end, dt=1e-3):

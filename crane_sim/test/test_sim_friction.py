@@ -9,8 +9,8 @@ import pytest
 from crane_description import Friction
 from crane_sim.friction import FrictionParams, StickSlipFriction, friction_axis_force
 from crane_sim.integrate import rk4_step
-from crane_sim.model import FORCE, AxisInput
-from crane_sim.models import make_model
+from crane_sim.numeric_model import FORCE, AxisInput
+from crane_sim.registry import make_model
 
 
 def run(model, friction, applied, t_end, dt=5e-3, q0=None, qd0=None):
@@ -106,7 +106,7 @@ def test_from_description_and_bad_parameters():
 
 # ---- disturbances (crane_sim.disturbances): forces on the plant --------------------------------------------
 from crane_sim.disturbances import Gust, InitialSwing, PayloadMassChange, WindForce, drag_force  # noqa: E402
-from crane_sim.model import ACCELERATION  # noqa: E402
+from crane_sim.numeric_model import ACCELERATION  # noqa: E402
 from crane_sim.plant import Plant  # noqa: E402
 
 

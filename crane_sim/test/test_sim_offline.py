@@ -8,8 +8,8 @@ import pytest
 from crane_description import load
 
 from crane_sim import cli, repro_plant, reproduce
-from crane_sim.model import acceleration, force
-from crane_sim.models import make_model
+from crane_sim.numeric_model import acceleration, force
+from crane_sim.registry import make_model
 from crane_sim.offline import run_acceleration_profile, run_commands
 from crane_sim.plant import Plant, make_plant
 

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from crane_sim.integrate import simulate
-from crane_sim.model import acceleration, force
-from crane_sim.models import make_model
+from crane_sim.numeric_model import acceleration, force
+from crane_sim.registry import make_model
 
 
 def _f(m, x, inputs):

@@ -1,4 +1,4 @@
-"""Numeric crane model: a derived :class:`~crane_sim.lagrange.CompiledModel` plus parameter values.
+"""Numeric crane model: a derived :class:`~crane_sim.derivation.CompiledModel` plus parameter values.
 
 Each axis input is either a force (N, generalized force on the axis coordinate; for the hoist along +rope length)
 or a prescribed acceleration (m/s², kinematic input: 003's ideal velocity drive, the planners' profiles, an axis
@@ -19,7 +19,7 @@ from typing import Mapping, Union
 import numpy as np
 
 from .kinematics import HookKinematics
-from .lagrange import CompiledModel
+from .derivation import CompiledModel
 
 FORCE, ACCELERATION = "force", "acceleration"
 
@@ -55,7 +55,7 @@ class Solution:
 
 @dataclass(frozen=True)
 class CraneModel:
-    """A plant model with parameter values. Build with :func:`crane_sim.models.make_model`."""
+    """A plant model with parameter values. Build with :func:`crane_sim.registry.make_model`."""
 
     name: str
     compiled: CompiledModel

@@ -1,4 +1,4 @@
-"""The four crane model structures, declared with :mod:`crane_sim.lagrange` (no equations written by hand).
+"""The four crane model structures, declared with :mod:`crane_sim.derivation` (no equations written by hand).
 
 World frame x (trolley), y (bridge), z up. Rope direction in the 3-D models (unit vector from the suspension point
 down the rope), with the non-singular "Cardan" swing angles (a, b) = (swing_x, swing_y):
@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import sympy as sp
 
-from .lagrange import Body, ModelSpec, time_derivative
+from .derivation import Body, ModelSpec, time_derivative
 
 
 def _rx(a) -> sp.Matrix:
