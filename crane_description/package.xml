@@ -7,6 +7,9 @@
   <maintainer email="maintainers@crane-antisway.org">Crane anti-sway maintainers</maintainer>
   <license>Apache-2.0</license>
   <exec_depend>python3-yaml</exec_depend>
+  <!-- ros_params.py only (the rclpy glue of the parameter tables); the rest is ROS-free -->
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <test_depend>python3-pytest</test_depend>
   <export>

@@ -1,0 +1,52 @@
+"""Small helpers every command-line tool shares: exit 2 with a reason, output folders, closed pipes."""
+from __future__ import annotations
+
+import contextlib
+import os
+import sys
+from pathlib import Path
+from typing import Iterator, NoReturn
+
+
+class CliError(Exception):
+    """A user error on the command line: printed as ``prog: message``, exit code 2."""
+
+
+def fail(message: str, prog: str | None = None) -> NoReturn:
+    """Print ``prog: message`` on stderr and exit with code 2."""
+    print(f"{prog or Path(sys.argv[0]).name}: {message}", file=sys.stderr, flush=True)
+    raise SystemExit(2)
+
+
+def ensure_parent(path: str | os.PathLike, prog: str | None = None) -> Path:
+    """Create the folder that will hold ``path``; exit 2 with the reason when it cannot be made."""
+    p = Path(path)
+    try:
+        p.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        fail(f"cannot create the folder for {p}: {exc.strerror}", prog)
+    if p.is_dir():
+        fail(f"{p} is a folder, expected a file name", prog)
+    return p
+
+
+def ensure_dir(path: str | os.PathLike, prog: str | None = None) -> Path:
+    """Create the folder ``path`` (and its parents); exit 2 with the reason when it cannot be made."""
+    p = Path(path)
+    try:
+        p.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        fail(f"cannot create the folder {p}: {exc.strerror}", prog)
+    return p
+
+
+@contextlib.contextmanager
+def guard_pipe() -> Iterator[None]:
+    """Leave quietly when stdout is closed early (``tool | head``) instead of a BrokenPipeError traceback."""
+    try:
+        yield
+        sys.stdout.flush()
+    except BrokenPipeError:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())  # Python flushes stdout again at exit
+        raise SystemExit(0) from None
