@@ -10,6 +10,7 @@ from __future__ import annotations
 import os
 import signal
 import subprocess
+import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -19,11 +20,42 @@ ROOT = Path(__file__).resolve().parents[2]
 CRANE = ROOT / "crane"
 
 
+_DOMAIN_LOCKS: dict[int, Any] = {}
+
+
 def domain_for(key: str, low: int = 10, high: int = 99) -> int:
-    """A ROS_DOMAIN_ID in [low, high] derived from ``key`` (e.g. the test module name): stable and spread out."""
+    """A ROS_DOMAIN_ID in [low, high] for ``key`` (e.g. the test module name), unique on this machine.
+
+    The search starts at a value derived from ``key`` and takes the first ID whose lock file
+    (``$TMPDIR/crane-ros-domain-<id>.lock``) this process can lock, so two modules of one run, and two runs at
+    the same time (two terminals, parallel CI jobs), never share a domain. The lock is held until
+    :func:`release_domain` or the process ends.
+    """
+    import fcntl
     import zlib
 
-    return low + zlib.crc32(key.encode()) % (high - low + 1)
+    span = high - low + 1
+    start = zlib.crc32(key.encode()) % span
+    for i in range(span):
+        domain = low + (start + i) % span
+        if domain in _DOMAIN_LOCKS:
+            continue
+        f = open(Path(tempfile.gettempdir()) / f"crane-ros-domain-{domain}.lock", "w")
+        try:
+            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            f.close()
+            continue
+        _DOMAIN_LOCKS[domain] = f
+        return domain
+    raise RuntimeError(f"no free ROS_DOMAIN_ID in [{low}, {high}]: {span} test modules or runs hold them all")
+
+
+def release_domain(domain: int) -> None:
+    """Give back a domain taken by :func:`domain_for`."""
+    f = _DOMAIN_LOCKS.pop(domain, None)
+    if f is not None:
+        f.close()
 
 
 @dataclass

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from .harness import Harness, RosProbe, domain_for
+from .harness import Harness, RosProbe, domain_for, release_domain
 
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 
@@ -25,6 +25,7 @@ def harness(request):
     yield h
     report = h.report()
     h.stop_all()
+    release_domain(h.domain_id)
     if report:
         print(f"\n[harness] processes that died in {module}:\n{report}")
 
@@ -40,9 +41,25 @@ def ros(harness):
 def pytest_runtest_makereport(item, call):
     outcome = yield
     rep = outcome.get_result()
+    if rep.skipped and os.environ.get("CI") and item.get_closest_marker("dds") is not None:
+        # under CI a DDS test must run: a skip (rclpy not importable, a node missing) would hide a broken stack
+        reason = rep.longrepr[2] if isinstance(rep.longrepr, tuple) else str(rep.longrepr)
+        rep.outcome = "failed"
+        rep.longrepr = f"DDS test skipped under CI=true (a skipped DDS test fails the run): {reason}"
     if rep.when == "call" and rep.failed and "harness" in item.fixturenames:
         h = item.funcargs.get("harness")
         if h is not None:
             tails = "\n".join(f"--- {p.name} (pid {p.pid}, {'alive' if p.alive() else f'exited {p.popen.returncode}'}):"
                               f"\n{p.tail(25)}" for p in h.procs)
             rep.sections.append(("harness process logs", tails))
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_make_collect_report(collector):
+    outcome = yield
+    rep = outcome.get_result()
+    if rep.skipped and os.environ.get("CI"):
+        reason = rep.longrepr[2] if isinstance(rep.longrepr, tuple) else str(rep.longrepr)
+        if "rclpy" in reason or "crane_msgs" in reason:  # a module of DDS tests skipped because ROS is missing
+            rep.outcome = "failed"
+            rep.longrepr = f"DDS test module skipped under CI=true (a skipped DDS test fails the run): {reason}"
