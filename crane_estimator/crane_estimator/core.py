@@ -1,0 +1,226 @@
+"""The estimator as the node and the offline evaluation both use it (ROS-free): IMU samples and joint readings
+in, one :class:`Estimate` per accepted IMU sample out; bad input is counted, never raised.
+
+Input checks per IMU sample, in order: frame (``frame_id`` other than the configured one), non-finite fields
+(NaN/inf), stamp not after the previous one (backwards or repeated). A rejected sample produces no estimate.
+Covariances from the message replace the configured noise when present (sensor_msgs/Imu: −1 in element 0 or
+all zeros = unknown). Outliers: each scalar innovation beyond ``gate`` sigmas is dropped (Mahalanobis gate).
+Silence: :meth:`Estimator.check_timeout` with the current time predicts the state open-loop (covariance
+grows) and marks the estimate invalid; the next good sample restarts the updates.
+"""
+from __future__ import annotations
+
+import math
+from collections import Counter
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+from crane_description import Crane
+
+from .pendulum import PendulumConfig, PendulumEKF
+from .quaternion import QuaternionConfig, QuaternionEKF
+from .suspension import SuspensionTracker, TrackerConfig
+
+METHODS = ("pendulum", "quaternion")
+ACCEL_SOURCES = ("joints", "none")
+
+
+@dataclass(frozen=True)
+class EstimatorConfig:
+    method: str = "pendulum"
+    frame_id: str = "hook_imu"  #: expected IMU frame ("" = accept any)
+    latency_s: float = 0.0  #: s, IMU output delay to predict across (stamp = measurement + latency)
+    imu_timeout_s: float = 0.2
+    accel_source: str = "joints"
+    converge_time_s: float = 1.0  #: s of good samples before ``valid``
+    gyro_noise: float = 0.0  #: rad/s per sample (0 = from the message, else the IMU class)
+    accel_noise: float = 0.0  #: m/s² per sample (0 = from the message, else the IMU class)
+    pendulum: PendulumConfig = field(default_factory=PendulumConfig)
+    quaternion: QuaternionConfig = field(default_factory=QuaternionConfig)
+    tracker: TrackerConfig = field(default_factory=TrackerConfig)
+
+
+def config_for_crane(crane: Crane, **changes) -> EstimatorConfig:
+    """Configuration from a crane description: rope, hook block, IMU mount and the IMU class's noise."""
+    from crane_sim.sensors import imu_spec  # ROS-free datasheet table of the IMU classes
+
+    rate = crane.imu.rate
+    try:
+        spec = imu_spec(crane.imu.sensor_class)
+        gyro, acc = (spec.gyro_noise_density * math.sqrt(rate / 2), spec.accel_noise_density * math.sqrt(rate / 2))
+    except ValueError:
+        gyro, acc = 1e-3, 1e-2
+    adaptive = bool(changes.pop("adaptive", False))
+    hook = crane.hook
+    pend = PendulumConfig(gravity=crane.gravity, rope_length=crane.rope.length, imu_height=crane.imu.offset[2],
+                          double=hook is not None, hook_mass=hook.mass if hook else 0.0,
+                          load_mass=crane.payload.mass, sling_length=hook.sling_length if hook else 0.5,
+                          adaptive=adaptive and hook is None, gyro_noise=gyro, accel_noise=acc,
+                          gate=changes.pop("gate", 5.0))
+    quat = QuaternionConfig(gravity=crane.gravity, gyro_noise=gyro,
+                            accel_std=changes.pop("quaternion_accel_std", 0.5))
+    return EstimatorConfig(frame_id=crane.imu.frame_id, pendulum=pend, quaternion=quat,
+                           latency_s=changes.pop("latency_s", 1.0 / rate), **changes)
+
+
+@dataclass(frozen=True)
+class Estimate:
+    stamp: float  #: s
+    sway: np.ndarray  #: (sway_x, sway_y) rad, the hook/rope
+    rate: np.ndarray  #: rad/s
+    covariance: np.ndarray  #: 4x4
+    rope_length: float
+    natural_frequency: float
+    valid: bool
+    status: str
+    load_sway: np.ndarray | None = None  #: double pendulum: the load on the sling
+    load_rate: np.ndarray | None = None
+    nis: float = 0.0
+
+
+class Estimator:
+    def __init__(self, cfg: EstimatorConfig) -> None:
+        if cfg.method not in METHODS:
+            raise ValueError(f"method: must be one of {', '.join(METHODS)}; got {cfg.method!r}")
+        if cfg.accel_source not in ACCEL_SOURCES:
+            raise ValueError(f"accel_source: must be one of {', '.join(ACCEL_SOURCES)}; got {cfg.accel_source!r}")
+        self.cfg = cfg
+        self.pend = PendulumEKF(cfg.pendulum) if cfg.method == "pendulum" else None
+        self.quat = QuaternionEKF(cfg.quaternion) if cfg.method == "quaternion" else None
+        self.tracker = SuspensionTracker(cfg.tracker)
+        self.counts: Counter[str] = Counter()
+        self.t: float | None = None  #: stamp of the filter state (measurement time)
+        self.last_stamp: float | None = None
+        self.good_since: float | None = None
+        self.timed_out = False
+        self.nis_sum, self.nis_n = 0.0, 0
+
+    # ---- inputs ------------------------------------------------------------------------------------------
+    def joints(self, stamp: float, names, positions) -> None:
+        if not math.isfinite(stamp) or not all(math.isfinite(float(p)) for p in positions):
+            self.counts["joints_non_finite"] += 1
+            return
+        self.tracker.update(stamp, list(names), list(positions))
+        if self.pend is not None:
+            rope = self.tracker.rope(stamp)
+            if rope is not None and rope[0] > 0.05:
+                self.pend.rope_length, self.pend.rope_rate = rope
+
+    def _noise(self, value: float, msg_cov, fallback: float) -> float:
+        if value > 0:
+            return value**2
+        if msg_cov is not None:
+            c = [float(v) for v in msg_cov]
+            if len(c) == 9 and c[0] > 0 and all(math.isfinite(v) for v in c):
+                return float(np.mean([c[0], c[4], c[8]]))
+            self.counts["missing_covariance"] += 1
+        return fallback**2
+
+    def imu(self, stamp: float, accel, gyro, frame_id: str | None = None, accel_cov=None,
+            gyro_cov=None) -> Estimate | None:
+        """One IMU sample (stamp s, specific force m/s², rate rad/s, hook frame). None when rejected."""
+        cfg = self.cfg
+        if cfg.frame_id and frame_id is not None and frame_id != cfg.frame_id:
+            self.counts["wrong_frame"] += 1
+            return None
+        accel, gyro = np.asarray(accel, float), np.asarray(gyro, float)
+        if not (math.isfinite(stamp) and np.all(np.isfinite(accel)) and np.all(np.isfinite(gyro))):
+            self.counts["non_finite"] += 1
+            return None
+        if self.last_stamp is not None and stamp <= self.last_stamp:
+            self.counts["stamp_backwards" if stamp < self.last_stamp else "stamp_repeated"] += 1
+            return None
+        t_meas = stamp - cfg.latency_s
+        dt = 0.0 if self.t is None else t_meas - self.t
+        if self.t is not None and dt > cfg.imu_timeout_s and not self.timed_out:
+            self.counts["gaps"] += 1
+        if self.timed_out or self.good_since is None:
+            self.good_since = stamp
+        self.timed_out = False
+        self.last_stamp = stamp
+        self.t = t_meas
+        self.counts["processed"] += 1
+        gv = self._noise(cfg.gyro_noise, gyro_cov, cfg.pendulum.gyro_noise)
+        av = self._noise(cfg.accel_noise, accel_cov, cfg.pendulum.accel_noise)
+        if self.pend is not None:
+            return self._pendulum_step(stamp, t_meas, dt, accel, gyro, gv, av)
+        return self._quaternion_step(stamp, dt, accel, gyro, gv, av)
+
+    def _accel(self, t: float) -> np.ndarray:
+        if self.cfg.accel_source == "none":
+            return np.zeros(2)
+        return self.tracker.acceleration(t)
+
+    def _pendulum_step(self, stamp, t_meas, dt, accel, gyro, gv, av) -> Estimate:
+        p = self.pend
+        a = self._accel(t_meas)
+        p.predict(min(dt, 1.0), a)
+        before = p.rejected
+        nis = p.update(np.array([gyro[1], gyro[0]]), np.array([accel[0], accel[1]]), a, gv, av)
+        self.counts["rejected_outliers"] += p.rejected - before
+        self._nis(float(np.sum(nis)))
+        xo = p.propagate(p.x, a, stamp - t_meas) if stamp > t_meas else p.x
+        ang, rate = p.hook_state(xo)
+        load = p.load_state()
+        return self._estimate(stamp, ang, rate, p.hook_covariance(), p.effective_rope_length(),
+                              p.natural_frequency(), load, float(np.sum(nis)))
+
+    def _quaternion_step(self, stamp, dt, accel, gyro, gv, av) -> Estimate:
+        q = self.quat
+        q.predict(min(dt, 1.0), gyro, gv)
+        before = q.rejected
+        nis = q.update(accel, av)
+        self.counts["rejected_outliers"] += q.rejected - before
+        self._nis(nis)
+        ang, rate = q.sway()
+        rope = self.tracker.rope(stamp)
+        length = rope[0] if rope else self.cfg.pendulum.rope_length
+        w = math.sqrt(self.cfg.quaternion.gravity / length)
+        return self._estimate(stamp, ang, rate, q.covariance(), length, w, None, nis)
+
+    def _nis(self, v: float) -> None:
+        self.nis_sum += v
+        self.nis_n += 1
+
+    def _estimate(self, stamp, ang, rate, cov, length, w, load, nis) -> Estimate:
+        converging = stamp - (self.good_since or stamp) < self.cfg.converge_time_s
+        return Estimate(stamp, ang, rate, cov, float(length), float(w), not converging,
+                        "converging" if converging else "ok", load[0] if load else None,
+                        load[1] if load else None, nis)
+
+    # ---- silence -----------------------------------------------------------------------------------------
+    def check_timeout(self, now: float) -> Estimate | None:
+        """At time ``now`` (s, same clock as the stamps): an invalid, open-loop estimate when the IMU has been
+        silent longer than imu_timeout_s (the covariance grows with the prediction), else None."""
+        if self.last_stamp is None or now - self.last_stamp <= self.cfg.imu_timeout_s:
+            return None
+        if not self.timed_out:
+            self.counts["timeouts"] += 1
+        self.timed_out = True
+        t_meas = now - self.cfg.latency_s
+        dt = t_meas - (self.t or t_meas)
+        if self.pend is not None:
+            a = self._accel(t_meas)
+            self.pend.predict(min(dt, 1.0), a)
+            ang, rate = self.pend.hook_state()
+            cov, length, w = self.pend.hook_covariance(), self.pend.effective_rope_length(), \
+                self.pend.natural_frequency()
+        else:
+            self.quat.predict(min(dt, 1.0), self.quat.gyro)
+            ang, rate = self.quat.sway()
+            cov, length, w = self.quat.covariance(), self.cfg.pendulum.rope_length, 0.0
+            cov = cov + np.eye(4) * (now - self.last_stamp)  # no rate information without the gyro
+        self.t = t_meas
+        est = Estimate(now, ang, rate, cov, float(length), float(w), False,
+                       f"no imu for {now - self.last_stamp:.2f} s")
+        return est
+
+    def mean_nis(self) -> float:
+        return self.nis_sum / self.nis_n if self.nis_n else 0.0
+
+    def reset_stats(self) -> None:
+        self.nis_sum, self.nis_n = 0.0, 0
+
+
+def with_method(cfg: EstimatorConfig, method: str) -> EstimatorConfig:
+    return replace(cfg, method=method)

@@ -1,0 +1,277 @@
+"""Model-based sway EKF: a pendulum per plane (x–z and y–z) driven by the suspension-point acceleration.
+
+Both planes run as one batch of two small filters (numpy arrays with a leading plane axis of 2), so one predict
+or update costs the same handful of numpy calls for both planes. filterpy's ``ExtendedKalmanFilter`` is not used
+here: it handles one filter per object and allocates per call, which costs ~10x the 100 µs per-sample budget for
+two planes; the equations below are the same textbook EKF (predict P = F P Fᵀ + Q, sequential scalar updates).
+
+Process model per plane (angle positive when the load is displaced toward +x resp. +y; suspension acceleration
+``a`` of the trolley/bridge, rope length ``l`` and its rate from the hoist joint):
+
+- single pendulum (cranes without a hook block), [yusop2006] eq. 4.9 with hoisting:
+  l θ'' + 2 l' θ' + a cos θ + g sin θ = 0, state [θ, θ', b_g] (+ κ when adaptive: l_eff = l / κ, so
+  ω_n² = κ g / l; κ is a random walk that absorbs a rope-length error or a payload change);
+- double pendulum (hook block + load on a sling), [imu2020] eqs 10–13 with point masses (a1 = a2 = 1,
+  J1 = J2 = 0), per plane:
+  (m1+m2) l1 θ1'' + m2 l2 θ2'' cos(θ1−θ2) + m2 l2 θ2'² sin(θ1−θ2) + (m1+m2)(g sin θ1 + a cos θ1) = 0,
+  l2 θ2'' + l1 θ1'' cos(θ1−θ2) − l1 θ1'² sin(θ1−θ2) + g sin θ2 + a cos θ2 = 0, state [θ1, θ2, θ1', θ2', b_g].
+
+Measurement model of the hook IMU (mounted a height h above the hook point on the rope line; crane_sim's sensor
+model): gyro about the plane's normal  y_g = s θ1' + b_g  (s = −1 in x–z: the hook frame turns about −y; +1 in
+y–z), and the full tangential specific force
+  f_t = a cos θ1 + (l1 − h) θ1'' + 2 l1' θ1' + g sin θ1        (suspension-point, tangential and gravity terms),
+θ1'' from the process model. For a single pendulum f_t reduces to −h θ'' (the rope carries no tangential force),
+which is exactly why the gravity-only model of [imu2020] eq. 19 (f_t = g sin θ) is biased on a swinging hook.
+The radial (hook z) component g cos θ + (l − h) θ'² − a sin θ is not used: it is shared by the two per-plane
+filters and its sensitivity to the angle vanishes at small angles (∂/∂θ = −g sin θ − a cos θ).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+#: gyro sign per plane: x–z plane sees −θ' on the hook y axis, y–z plane +θ' on the hook x axis
+GYRO_SIGN = np.array([-1.0, 1.0])
+
+
+@dataclass(frozen=True)
+class PendulumConfig:
+    """Parameters of :class:`PendulumEKF` (SI)."""
+
+    gravity: float = 9.81
+    rope_length: float = 1.0  #: m, l1 nominal (replaced online by the hoist joint when the crane has one)
+    imu_height: float = 0.0  #: m, IMU above the hook point along the rope (crane imu.offset z)
+    double: bool = False  #: hook block + load (double pendulum)
+    hook_mass: float = 0.0  #: kg, m1 (double only)
+    load_mass: float = 1.0  #: kg, m2 (double only)
+    sling_length: float = 0.5  #: m, l2 (double only)
+    adaptive: bool = False  #: estimate κ = l_nominal / l_eff (single pendulum only)
+    gyro_noise: float = 1e-3  #: rad/s, std per sample
+    accel_noise: float = 1e-2  #: m/s², std per sample
+    accel_input_noise: float = 0.05  #: m/s², std of the suspension-acceleration input error (process noise)
+    model_noise: float = 1e-3  #: rad/s²/√Hz, unmodelled angular acceleration
+    gyro_bias_walk: float = 1e-5  #: rad/s/√s
+    kappa_walk: float = 2e-3  #: 1/√s, random walk of κ
+    initial_angle_std: float = 0.05  #: rad
+    initial_rate_std: float = 0.05  #: rad/s
+    initial_bias_std: float = 0.005  #: rad/s
+    initial_kappa_std: float = 0.3  #: 1
+    gate: float = 5.0  #: Mahalanobis gate (sigmas) of each scalar innovation; 0 = off
+
+
+class PendulumEKF:
+    """EKF over both sway planes. Call :meth:`predict` then :meth:`update` per IMU sample."""
+
+    def __init__(self, cfg: PendulumConfig) -> None:
+        if cfg.double and cfg.adaptive:
+            raise ValueError("adaptive: only for the single pendulum model")
+        self.cfg = cfg
+        self.n = 5 if cfg.double else (4 if cfg.adaptive else 3)
+        self.i_bias = 4 if cfg.double else 2
+        self.rope_length = cfg.rope_length
+        self.rope_rate = 0.0
+        self.reset()
+
+    def reset(self, angle: tuple[float, float] = (0.0, 0.0)) -> None:
+        c, n = self.cfg, self.n
+        self.x = np.zeros((2, n))
+        self.x[:, 0] = angle
+        if c.double:
+            self.x[:, 1] = angle
+        if c.adaptive:
+            self.x[:, 3] = 1.0
+        d = np.zeros(n)
+        if c.double:
+            d[:] = (c.initial_angle_std, c.initial_angle_std, c.initial_rate_std, c.initial_rate_std,
+                    c.initial_bias_std)
+        else:
+            d[:3] = (c.initial_angle_std, c.initial_rate_std, c.initial_bias_std)
+            if c.adaptive:
+                d[3] = c.initial_kappa_std
+        self.P = np.broadcast_to(np.diag(d**2), (2, n, n)).copy()
+        self.last_nis = np.zeros(2)
+        self.rejected = 0
+
+    # ---- model -------------------------------------------------------------------------------------------
+    def _accel(self, x: np.ndarray, a: np.ndarray) -> np.ndarray:
+        """θ1'' (single) or (θ1'', θ2'') (double) per plane, shape (2,) or (2, 2)."""
+        c, g, l = self.cfg, self.cfg.gravity, self.rope_length
+        if not c.double:
+            le = l / x[:, 3] if c.adaptive else l
+            return -(g * np.sin(x[:, 0]) + a * np.cos(x[:, 0])) / le - 2.0 * self.rope_rate / l * x[:, 1]
+        m1, m2, l2 = c.hook_mass, c.load_mass, c.sling_length
+        t1, t2, w1, w2 = x[:, 0], x[:, 1], x[:, 2], x[:, 3]
+        s12, c12 = np.sin(t1 - t2), np.cos(t1 - t2)
+        r1 = -m2 * l2 * w2**2 * s12 - (m1 + m2) * (g * np.sin(t1) + a * np.cos(t1))
+        r2 = l * w1**2 * s12 - g * np.sin(t2) - a * np.cos(t2)
+        a11, a12, a21, a22 = (m1 + m2) * l, m2 * l2 * c12, l * c12, l2
+        det = a11 * a22 - a12 * a21
+        return np.stack(((a22 * r1 - a12 * r2) / det, (a11 * r2 - a21 * r1) / det), axis=1)
+
+    def _jacobian(self, x: np.ndarray, a: np.ndarray) -> np.ndarray:
+        """Continuous-time A = ∂ẋ/∂x per plane (2, n, n) (double: small-angle coupling of the mass matrix)."""
+        c, g, l, n = self.cfg, self.cfg.gravity, self.rope_length, self.n
+        A = np.zeros((2, n, n))
+        if not c.double:
+            k = x[:, 3] if c.adaptive else 1.0
+            A[:, 0, 1] = 1.0
+            A[:, 1, 0] = -k * (g * np.cos(x[:, 0]) - a * np.sin(x[:, 0])) / l
+            A[:, 1, 1] = -2.0 * self.rope_rate / l
+            if c.adaptive:
+                A[:, 1, 3] = -(g * np.sin(x[:, 0]) + a * np.cos(x[:, 0])) / l
+            return A
+        m1, m2, l2 = c.hook_mass, c.load_mass, c.sling_length
+        k1 = -(m1 + m2) * (g * np.cos(x[:, 0]) - a * np.sin(x[:, 0]))
+        k2 = -(g * np.cos(x[:, 1]) - a * np.sin(x[:, 1]))
+        a11, a12, a21, a22 = (m1 + m2) * l, m2 * l2, l, l2
+        det = a11 * a22 - a12 * a21
+        A[:, 0, 2] = A[:, 1, 3] = 1.0
+        A[:, 2, 0], A[:, 2, 1] = a22 * k1 / det, -a12 * k2 / det
+        A[:, 3, 0], A[:, 3, 1] = -a21 * k1 / det, a11 * k2 / det
+        return A
+
+    # ---- filter ------------------------------------------------------------------------------------------
+    def propagate(self, x: np.ndarray, a: np.ndarray, dt: float) -> np.ndarray:
+        """State after dt (s) with suspension acceleration a (2,) held (velocity-Verlet / Heun step)."""
+        x = x.copy()
+        if self.cfg.double:
+            acc0 = self._accel(x, a)
+            th, w = x[:, 0:2], x[:, 2:4]
+            x1 = x.copy()
+            x1[:, 0:2] = th + w * dt + 0.5 * acc0 * dt * dt
+            x1[:, 2:4] = w + acc0 * dt
+            acc1 = self._accel(x1, a)
+            x[:, 0:2] = x1[:, 0:2]
+            x[:, 2:4] = w + 0.5 * (acc0 + acc1) * dt
+            return x
+        acc0 = self._accel(x, a)
+        th, w = x[:, 0], x[:, 1]
+        x1 = x.copy()
+        x1[:, 0] = th + w * dt + 0.5 * acc0 * dt * dt
+        x1[:, 1] = w + acc0 * dt
+        acc1 = self._accel(x1, a)
+        x[:, 0] = x1[:, 0]
+        x[:, 1] = w + 0.5 * (acc0 + acc1) * dt
+        return x
+
+    def predict(self, dt: float, a: np.ndarray) -> None:
+        """Propagate state and covariance by dt (s) with suspension acceleration a = (a_x, a_y) (m/s²)."""
+        if dt <= 0.0:
+            return
+        c = self.cfg
+        A = self._jacobian(self.x, a)
+        F = np.eye(self.n) + A * dt + (A @ A) * (0.5 * dt * dt)
+        self.x = self.propagate(self.x, a, dt)
+        l = self.rope_length
+        Q = np.zeros((2, self.n, self.n))
+        qa = (c.accel_input_noise / l) ** 2 * dt * dt + c.model_noise**2 * dt  # θ'' noise -> rate variance
+        if c.double:
+            Q[:, 2, 2] = Q[:, 3, 3] = qa
+            Q[:, 0, 0] = Q[:, 1, 1] = qa * dt * dt / 4.0
+        else:
+            Q[:, 1, 1] = qa
+            Q[:, 0, 0] = qa * dt * dt / 4.0
+            Q[:, 0, 1] = Q[:, 1, 0] = qa * dt / 2.0
+            if c.adaptive:
+                Q[:, 3, 3] = c.kappa_walk**2 * dt
+        Q[:, self.i_bias, self.i_bias] = c.gyro_bias_walk**2 * dt
+        self.P = F @ self.P @ F.transpose(0, 2, 1) + Q
+
+    def _scalar_update(self, z: np.ndarray, zhat: np.ndarray, H: np.ndarray, r: float, use: np.ndarray) -> np.ndarray:
+        """Sequential scalar update on both planes; H (2, n). Returns the per-plane NIS (0 where not used)."""
+        PH = np.einsum("pij,pj->pi", self.P, H)
+        S = np.einsum("pi,pi->p", H, PH) + r
+        y = z - zhat
+        nis = y * y / S
+        gate = self.cfg.gate
+        ok = use & np.isfinite(y)
+        if gate > 0:
+            bad = ok & (nis > gate * gate)
+            self.rejected += int(bad.sum())
+            ok = ok & ~bad
+        K = PH / S[:, None] * ok[:, None]
+        self.x = self.x + K * np.where(ok, y, 0.0)[:, None]
+        self.P = self.P - K[:, :, None] * PH[:, None, :]
+        self.P = 0.5 * (self.P + self.P.transpose(0, 2, 1))
+        return np.where(ok, nis, 0.0)
+
+    def update(self, gyro_plane: np.ndarray, accel_tangential: np.ndarray | None, a: np.ndarray,
+               gyro_var: float | None = None, accel_var: float | None = None) -> np.ndarray:
+        """Fuse the raw hook-frame gyro rates per plane (ω_y for x–z, ω_x for y–z; rad/s) and the tangential
+        specific force (f_x, f_y) (m/s²; None = gyro only). Returns the NIS per plane (gyro + accel)."""
+        c = self.cfg
+        rg = c.gyro_noise**2 if gyro_var is None else gyro_var
+        ra = c.accel_noise**2 if accel_var is None else accel_var
+        n, ib = self.n, self.i_bias
+        i_rate = 2 if c.double else 1
+        H = np.zeros((2, n))
+        H[:, i_rate] = GYRO_SIGN
+        H[:, ib] = 1.0
+        use = np.ones(2, dtype=bool)
+        zhat = GYRO_SIGN * self.x[:, i_rate] + self.x[:, ib]
+        nis = self._scalar_update(np.asarray(gyro_plane, float), zhat, H, rg, use)
+        if accel_tangential is not None:
+            f = np.asarray(accel_tangential, float)
+            zhat, H = self._tangential(a)
+            nis = nis + self._scalar_update(f, zhat, H, ra, use)
+        self.last_nis = nis
+        return nis
+
+    def _tangential(self, a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Predicted f_t per plane and its Jacobian H (2, n)."""
+        c, g, l = self.cfg, self.cfg.gravity, self.rope_length
+        x, h = self.x, c.imu_height
+        acc = self._accel(x, a)
+        A = self._jacobian(x, a)
+        th = x[:, 0]
+        i_rate = 2 if c.double else 1
+        th1dd = acc[:, 0] if c.double else acc
+        le = l / x[:, 3] if (c.adaptive and not c.double) else l
+        zhat = a * np.cos(th) + (le - h) * th1dd + 2.0 * self.rope_rate * x[:, i_rate] + g * np.sin(th)
+        H = (le - h)[..., None] * A[:, i_rate, :] if np.ndim(le) else (le - h) * A[:, i_rate, :]
+        H = H.copy()
+        H[:, 0] += -a * np.sin(th) + g * np.cos(th)
+        H[:, i_rate] += 2.0 * self.rope_rate
+        if c.adaptive and not c.double:
+            H[:, 3] += -l / x[:, 3] ** 2 * th1dd
+        return zhat, H
+
+    # ---- outputs -----------------------------------------------------------------------------------------
+    def hook_state(self, x: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """(angle (2,), rate (2,)) of the rope/hook (x–z, y–z)."""
+        x = self.x if x is None else x
+        return x[:, 0].copy(), x[:, 2 if self.cfg.double else 1].copy()
+
+    def load_state(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """(angle, rate) of the load on the sling (double pendulum only)."""
+        if not self.cfg.double:
+            return None
+        return self.x[:, 1].copy(), self.x[:, 3].copy()
+
+    def hook_covariance(self) -> np.ndarray:
+        """4x4 covariance of [sway_x, sway_y, sway_x_rate, sway_y_rate] (planes independent)."""
+        i, j = 0, (2 if self.cfg.double else 1)
+        out = np.zeros((4, 4))
+        for p in range(2):
+            out[p, p] = self.P[p, i, i]
+            out[2 + p, 2 + p] = self.P[p, j, j]
+            out[p, 2 + p] = out[2 + p, p] = self.P[p, i, j]
+        return out
+
+    def natural_frequency(self) -> float:
+        """rad/s used by the model: sqrt(κ g / l) (mean κ of both planes) or the double pendulum's first mode."""
+        c = self.cfg
+        if c.double:
+            from crane_description import double_pendulum_modes
+
+            return double_pendulum_modes(c.hook_mass, c.load_mass, self.rope_length, c.sling_length, c.gravity)[0]
+        k = float(np.mean(self.x[:, 3])) if c.adaptive else 1.0
+        return math.sqrt(max(k, 1e-6) * c.gravity / self.rope_length)
+
+    def effective_rope_length(self) -> float:
+        c = self.cfg
+        if c.adaptive and not c.double:
+            return self.rope_length / max(float(np.mean(self.x[:, 3])), 1e-6)
+        return self.rope_length
