@@ -1,8 +1,8 @@
 """``cranes`` — list the crane parameter sets or show one as JSON.
 
-    ./crane run crane_description cranes              # names
+    ./crane run crane_description cranes              # names (files that do not load are reported on stderr)
     ./crane run crane_description cranes show NAME    # the validated parameter set, JSON
-    ./crane run crane_description cranes check FILE   # validate your own YAML (exit 2 with the reason)
+    ./crane run crane_description cranes check FILE   # validate your own YAML: every problem, exit 2 if any
 """
 from __future__ import annotations
 
@@ -11,7 +11,8 @@ import dataclasses
 import json
 import sys
 
-from .loader import CraneConfigError, available, load, load_file
+from .cliutil import guard_pipe
+from .loader import CraneConfigError, available, load, load_file, problems
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -19,21 +20,24 @@ def main(argv: list[str] | None = None) -> int:
     sub = parser.add_subparsers(dest="cmd")
     show = sub.add_parser("show", help="print one crane as JSON")
     show.add_argument("name", help="crane name, optionally name:variant")
-    check = sub.add_parser("check", help="validate a crane YAML file")
+    check = sub.add_parser("check", help="validate a crane YAML file (lists every problem)")
     check.add_argument("file")
     args = parser.parse_args(argv)
-    try:
-        if args.cmd == "show":
-            crane = load(args.name)
-            print(json.dumps(dataclasses.asdict(crane), indent=2))
-        elif args.cmd == "check":
-            crane = load_file(args.file)
-            print(f"ok: {crane.name} ({len(crane.axes)} axes, rope {crane.rope.length} m)")
-        else:
-            print("\n".join(available()))
-    except CraneConfigError as exc:
-        print(f"cranes: {exc}", file=sys.stderr)
-        return 2
+    with guard_pipe():
+        try:
+            if args.cmd == "show":
+                crane = load(args.name)
+                print(json.dumps(dataclasses.asdict(crane), indent=2))
+            elif args.cmd == "check":
+                crane = load_file(args.file)
+                print(f"ok: {crane.name} ({len(crane.axes)} axes, rope {crane.rope.length} m)")
+            else:
+                print("\n".join(available()))
+                for path, why in problems().items():
+                    print(f"cranes: not listed, {path} does not load:\n  {why}", file=sys.stderr)
+        except CraneConfigError as exc:
+            print(f"cranes: {exc}", file=sys.stderr)
+            return 2
     return 0
 
 

@@ -23,12 +23,21 @@ from typing import Any
 
 import yaml
 
-from .model import (DRIVE_KINDS, Axis, AxisLimits, Crane, Drive, Friction, Hook, ImuMount, InductionMotor,
+from .model import (DRIVE_KINDS, IMU_SENSOR_CLASSES, Axis, AxisLimits, Crane, Drive, Friction, Hook, ImuMount, InductionMotor,
                     Payload, Rope)
 
 
 class CraneConfigError(ValueError):
-    """A crane YAML is missing, malformed or physically invalid."""
+    """A crane YAML is missing, malformed or physically invalid. ``errors`` lists every problem found (the
+    message joins them, one per line)."""
+
+    def __init__(self, message: str, errors: list[str] | None = None):
+        super().__init__(message)
+        self.errors = errors or [message]
+
+
+class _FieldError(Exception):
+    """One field's problem while building (collected, then raised together as CraneConfigError)."""
 
 
 def _package_config_dirs() -> list[Path]:
@@ -54,18 +63,39 @@ def search_path() -> list[Path]:
     return out
 
 
-def available() -> list[str]:
-    """Names of every crane on the search path, and ``name:variant`` for each declared variant."""
-    names: set[str] = set()
+def _candidates() -> dict[str, Path]:
+    """name -> file of every crane YAML on the search path (the first directory that has a name wins)."""
+    out: dict[str, Path] = {}
     for d in search_path():
-        for f in d.glob("*.yaml"):
-            names.add(f.stem)
-            try:
-                raw = yaml.safe_load(f.read_text()) or {}
-                for v in (raw.get("variants") or {}):
-                    names.add(f"{f.stem}:{v}")
-            except yaml.YAMLError:
-                pass
+        for f in sorted(d.glob("*.yaml")):
+            out.setdefault(f.stem, f)
+    return out
+
+
+def problems() -> dict[str, str]:
+    """Crane YAMLs on the search path that do not load: file path -> the reason (every problem, one a line)."""
+    out = {}
+    for _, f in _candidates().items():
+        try:
+            load_file(f)
+        except CraneConfigError as exc:
+            out[str(f)] = str(exc)
+    return out
+
+
+def available() -> list[str]:
+    """Names of every crane on the search path that loads, and ``name:variant`` for each declared variant.
+    Files that do not load are not listed (see :func:`problems`)."""
+    names: set[str] = set()
+    for name, f in _candidates().items():
+        try:
+            load_file(f)
+        except CraneConfigError:
+            continue
+        names.add(name)
+        raw = yaml.safe_load(f.read_text()) or {}
+        for v in (raw.get("variants") or {}):
+            names.add(f"{name}:{v}")
     return sorted(names)
 
 
@@ -74,7 +104,7 @@ def _find(name: str) -> Path:
         f = d / f"{name}.yaml"
         if f.is_file():
             return f
-    bases = sorted({n.split(":")[0] for n in available()})
+    bases = sorted(_candidates())
     raise CraneConfigError(f"unknown crane '{name}'; available: {', '.join(bases)}")
 
 
@@ -98,7 +128,7 @@ def load_file(path: str | os.PathLike, variant: str | None = None) -> Crane:
         raise CraneConfigError(f"{label}: file not found: {path}") from None
     except yaml.YAMLError as exc:
         raise CraneConfigError(f"{label}: not valid YAML: {exc}") from None
-    return from_dict(raw, label=label, variant=variant, path=str(path))
+    return from_dict(raw, label=label, variant=variant, path=str(path), file_name=path.stem)
 
 
 def _merge(base: dict, over: dict) -> dict:
@@ -108,8 +138,11 @@ def _merge(base: dict, over: dict) -> dict:
     return out
 
 
-def from_dict(raw: Any, *, label: str = "crane", variant: str | None = None, path: str = "") -> Crane:
-    """Build a validated :class:`Crane` from a parsed YAML mapping."""
+def from_dict(raw: Any, *, label: str = "crane", variant: str | None = None, path: str = "",
+              file_name: str | None = None) -> Crane:
+    """Build a validated :class:`Crane` from a parsed YAML mapping. Every field problem is reported at once;
+    the physical cross-checks (rope range, limits, masses) run, and are reported together, once every field
+    is valid."""
     if not isinstance(raw, dict):
         raise CraneConfigError(f"{label}: top level must be a mapping, got {type(raw).__name__}")
     raw = dict(raw)
@@ -119,9 +152,16 @@ def from_dict(raw: Any, *, label: str = "crane", variant: str | None = None, pat
             raise CraneConfigError(f"{label}: unknown variant '{variant}'; available: {', '.join(sorted(variants)) or 'none'}")
         raw = _merge(raw, variants[variant])
     raw.pop("notes", None)
-    crane = _build(Crane, raw, "", label, extra={"variant": variant or "", "path": path})
-    _check_physics(crane, label)
-    _check_assumed(crane, raw, label)
+    errors: list[str] = []
+    if file_name is not None and isinstance(raw.get("name"), str) and raw["name"] != file_name:
+        errors.append(f"{label}: field 'name': must match the file name '{file_name}', got '{raw['name']}'")
+    crane = _build(Crane, raw, "", label, errors, extra={"variant": variant or "", "path": path})
+    if crane is not None:
+        _check_physics(crane, label, errors)
+        _check_assumed(crane, raw, label, errors)
+    if errors:
+        head = errors[0] if len(errors) == 1 else f"{label}: {len(errors)} problems:\n  " + "\n  ".join(errors)
+        raise CraneConfigError(head, errors)
     return crane
 
 
@@ -138,8 +178,12 @@ _NON_NEGATIVE = {"mass", "viscous", "coulomb", "stiction", "twist_stiffness", "i
                  "time_constant", "speed_steps"}
 
 
+def _msg(label: str, where: str, msg: str) -> str:
+    return f"{label}: field '{where}': {msg}"
+
+
 def _fail(label: str, where: str, msg: str) -> typing.NoReturn:
-    raise CraneConfigError(f"{label}: field '{where}': {msg}")
+    raise _FieldError(_msg(label, where, msg))
 
 
 def _number(value: Any, where: str, label: str, integer: bool = False) -> float | int:
@@ -154,15 +198,17 @@ def _number(value: Any, where: str, label: str, integer: bool = False) -> float 
     return float(value)
 
 
-def _build(cls: type, raw: Any, prefix: str, label: str, extra: dict | None = None):
+def _build(cls: type, raw: Any, prefix: str, label: str, errors: list[str], extra: dict | None = None):
+    """The dataclass ``cls`` from ``raw``, or None; every field's problem is appended to ``errors``."""
     if not isinstance(raw, dict):
-        _fail(label, prefix.rstrip(".") or "<top>", f"must be a mapping, got {raw!r}")
+        errors.append(_msg(label, prefix.rstrip(".") or "<top>", f"must be a mapping, got {raw!r}"))
+        return None
     hints = typing.get_type_hints(cls)
     fields = {f.name: f for f in dataclasses.fields(cls)}
     extra = extra or {}
-    unknown = set(raw) - set(fields)
-    if unknown:
-        _fail(label, prefix + sorted(unknown)[0], f"unknown field (valid: {', '.join(sorted(set(fields) - set(extra)))})")
+    n_errors = len(errors)
+    for name in sorted(set(raw) - set(fields)):
+        errors.append(_msg(label, prefix + name, f"unknown field (valid: {', '.join(sorted(set(fields) - set(extra)))})"))
     kwargs: dict[str, Any] = {}
     for name, f in fields.items():
         where = prefix + name
@@ -171,68 +217,88 @@ def _build(cls: type, raw: Any, prefix: str, label: str, extra: dict | None = No
             continue
         if name not in raw or raw[name] is None:
             if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:  # type: ignore[misc]
-                _fail(label, where, "missing (required)")
+                errors.append(_msg(label, where, "missing (required)"))
             continue
-        value = raw[name]
-        hint = str(hints[name])
-        if name in _NESTED:
-            kwargs[name] = _build(_NESTED[name], value, where + ".", label)
-        elif "tuple" in hint:
-            if not isinstance(value, (list, tuple)) or len(value) != 3:
-                _fail(label, where, f"must be a list of 3 numbers, got {value!r}")
-            kwargs[name] = tuple(_number(v, f"{where}[{i}]", label) for i, v in enumerate(value))
-        elif "float" in hint or "int" in hint:
-            num = _number(value, where, label, integer="int" in hint and "float" not in hint)
-            if name in _POSITIVE and not num > 0:
-                _fail(label, where, f"must be > 0, got {num}")
-            if name in _NON_NEGATIVE and num < 0:
-                _fail(label, where, f"must be >= 0, got {num}")
-            kwargs[name] = num
-        elif "dict" in hint:
-            if not isinstance(value, dict) or not all(isinstance(v, str) for v in value.values()):
-                _fail(label, where, "must be a mapping of field -> reason (text)")
-            kwargs[name] = dict(value)
-        else:
-            if not isinstance(value, str) or not value.strip():
-                _fail(label, where, f"must be a non-empty string, got {value!r}")
-            kwargs[name] = value
+        try:
+            kwargs[name] = _field_value(name, str(hints[name]), raw[name], where, label, errors)
+        except _Skip:
+            pass
+        except _FieldError as exc:
+            errors.append(str(exc))
+    if len(errors) > n_errors:
+        return None
     return cls(**kwargs)
 
 
-def _check_physics(c: Crane, label: str) -> None:
+def _field_value(name: str, hint: str, value: Any, where: str, label: str, errors: list[str]) -> Any:
+    if name in _NESTED:
+        built = _build(_NESTED[name], value, where + ".", label, errors)
+        if built is None:
+            raise _Skip()
+        return built
+    if "tuple" in hint:
+        if not isinstance(value, (list, tuple)) or len(value) != 3:
+            _fail(label, where, f"must be a list of 3 numbers, got {value!r}")
+        return tuple(_number(v, f"{where}[{i}]", label) for i, v in enumerate(value))
+    if "float" in hint or "int" in hint:
+        num = _number(value, where, label, integer="int" in hint and "float" not in hint)
+        if name in _POSITIVE and not num > 0:
+            _fail(label, where, f"must be > 0, got {num}")
+        if name in _NON_NEGATIVE and num < 0:
+            _fail(label, where, f"must be >= 0, got {num}")
+        return num
+    if "dict" in hint:
+        if not isinstance(value, dict) or not all(isinstance(v, str) for v in value.values()):
+            _fail(label, where, "must be a mapping of field -> reason (text)")
+        return dict(value)
+    if not isinstance(value, str) or not value.strip():
+        _fail(label, where, f"must be a non-empty string, got {value!r}")
+    if name == "sensor_class" and value not in IMU_SENSOR_CLASSES:
+        _fail(label, where, f"unknown IMU class '{value}' (known: {', '.join(IMU_SENSOR_CLASSES)})")
+    return value
+
+
+class _Skip(_FieldError):
+    """A nested mapping whose own fields were already reported."""
+
+
+def _check_physics(c: Crane, label: str, errors: list[str]) -> None:
+    def fail(where: str, msg: str) -> None:
+        errors.append(_msg(label, where, msg))
+
     r = c.rope
     if not r.min_length <= r.max_length:
-        _fail(label, "rope.min_length", f"must be <= rope.max_length ({r.max_length}), got {r.min_length}")
+        fail("rope.min_length", f"must be <= rope.max_length ({r.max_length}), got {r.min_length}")
     if not r.contains(r.length):
-        _fail(label, "rope.length", f"{r.length} m is outside the rope length range [{r.min_length}, {r.max_length}] m")
+        fail("rope.length", f"{r.length} m is outside the rope length range [{r.min_length}, {r.max_length}] m")
     for axis_field in ("trolley", "bridge", "hoist"):
         axis: Axis | None = getattr(c, axis_field)
         if axis is None:
             continue
         if axis.name != axis_field:
-            _fail(label, f"{axis_field}.name", f"must be '{axis_field}', got '{axis.name}'")
+            fail(f"{axis_field}.name", f"must be '{axis_field}', got '{axis.name}'")
         lim = axis.limits
         if not lim.position_min < lim.position_max:
-            _fail(label, f"{axis_field}.limits.position_min",
+            fail(f"{axis_field}.limits.position_min",
                   f"must be < position_max ({lim.position_max}), got {lim.position_min}")
         if axis_field == "hoist" and (lim.position_min > r.min_length or lim.position_max < r.max_length):
-            _fail(label, "hoist.limits", f"hoist travel [{lim.position_min}, {lim.position_max}] m must cover "
+            fail("hoist.limits", f"hoist travel [{lim.position_min}, {lim.position_max}] m must cover "
                   f"the rope length range [{r.min_length}, {r.max_length}] m")
         fr = axis.friction
         if fr.stiction and fr.stiction < fr.coulomb:
-            _fail(label, f"{axis_field}.friction.stiction", f"must be >= coulomb ({fr.coulomb} N) or 0, got {fr.stiction}")
+            fail(f"{axis_field}.friction.stiction", f"must be >= coulomb ({fr.coulomb} N) or 0, got {fr.stiction}")
         d = axis.drive
         if d.kind not in DRIVE_KINDS:
-            _fail(label, f"{axis_field}.drive.kind", f"unknown drive '{d.kind}' (valid: {', '.join(DRIVE_KINDS)})")
+            fail(f"{axis_field}.drive.kind", f"unknown drive '{d.kind}' (valid: {', '.join(DRIVE_KINDS)})")
         if d.kind == "induction_motor" and d.motor is None:
-            _fail(label, f"{axis_field}.drive.motor", "missing (required for an induction_motor drive)")
+            fail(f"{axis_field}.drive.motor", "missing (required for an induction_motor drive)")
         if d.speed_steps == 1:
-            _fail(label, f"{axis_field}.drive.speed_steps", "must be 0 (continuous) or >= 2")
+            fail(f"{axis_field}.drive.speed_steps", "must be 0 (continuous) or >= 2")
     for where, mass in (("payload.mass", c.payload.mass), ("trolley.mass", c.trolley.mass),
                         ("bridge.mass", c.bridge.mass if c.bridge else 1.0),
                         ("hook.mass", c.hook.mass if c.hook else 1.0)):
         if not mass > 0:
-            _fail(label, where, f"must be > 0 kg, got {mass}")
+            fail(where, f"must be > 0 kg, got {mass}")
 
 
 def _has_field(raw: dict, dotted: str) -> bool:
@@ -244,9 +310,12 @@ def _has_field(raw: dict, dotted: str) -> bool:
     return True
 
 
-def _check_assumed(c: Crane, raw: dict, label: str) -> None:
+def _check_assumed(c: Crane, raw: dict, label: str, errors: list[str]) -> None:
+    def fail(where: str, msg: str) -> None:
+        errors.append(_msg(label, where, msg))
+
     for dotted, reason in c.assumed.items():
         if not _has_field(raw, dotted):
-            _fail(label, f"assumed.{dotted}", "names a field that the file does not set")
+            fail(f"assumed.{dotted}", "names a field that the file does not set")
         if not reason.strip():
-            _fail(label, f"assumed.{dotted}", "needs a reason")
+            fail(f"assumed.{dotted}", "needs a reason")

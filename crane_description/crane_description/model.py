@@ -125,6 +125,11 @@ class Hook:
     sling_length: float  #: m, hook to load centre of gravity
 
 
+#: IMU classes a crane YAML may name in ``imu.sensor_class``: the parts whose datasheet figures the simulator
+#: models (crane_sim.sensors.IMU_CLASSES holds the figures; a test keeps the two in step)
+IMU_SENSOR_CLASSES = ("Analog Devices ADIS16470", "Bosch BMI088")
+
+
 @dataclass(frozen=True)
 class ImuMount:
     """Where the hook IMU sits. Frame ``frame_id`` is fixed to the hook: z along the rope towards the trolley,
