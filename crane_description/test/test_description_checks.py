@@ -72,7 +72,7 @@ def test_broken_user_yaml_is_reported_not_listed(tmp_path):
 
 def test_check_lists_every_error_and_exits_2(tmp_path):
     def edit(raw):
-        raw["payload"]["mass"] = 0
+        raw["payload"]["mass"] = -1
         raw["trolley"]["mass"] = -2
     f = _write(tmp_path, "hoang_lab", edit)
     r = _cranes("check", str(f))
