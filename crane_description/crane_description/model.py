@@ -32,19 +32,19 @@ class AxisLimits:
 
 @dataclass(frozen=True)
 class Friction:
-    """Axis friction: viscous + Coulomb + stiction (stick–slip, Kress & Noakes 004 Sec. 5)."""
+    """Axis friction: viscous + Coulomb + stiction (stick–slip, Kress & Noakes [kress] Sec. 5)."""
 
-    viscous: float = 0.0  #: N·s/m (000's f11 for the trolley)
+    viscous: float = 0.0  #: N·s/m ([hoang2014]'s f11 for the trolley)
     coulomb: float = 0.0  #: N, kinetic friction force magnitude
     stiction: float = 0.0  #: N, break-away force (>= coulomb, or 0 = no stiction)
 
 
 @dataclass(frozen=True)
 class InductionMotor:
-    """Equivalent-circuit data of a squirrel-cage induction motor class (001 eqs 7–17 need these).
+    """Equivalent-circuit data of a squirrel-cage induction motor class ([alfares] eqs 7–17 need these).
 
     ``count`` identical motors drive the axis in parallel through ``gear_ratio`` onto a wheel/pinion/drum of
-    ``wheel_radius``. The 001 paper's motor data ("in [19]") is missing; every crane that uses this names the
+    ``wheel_radius``. The [alfares] paper's motor data ("in [19]") is missing; every crane that uses this names the
     motor class it assumed.
     """
 
@@ -71,7 +71,7 @@ class InductionMotor:
 
     @property
     def reflected_mass(self) -> float:
-        """kg: rotor inertia of all motors seen at the wheel (the I/r² terms of 001's M_u, M_v, M_l)."""
+        """kg: rotor inertia of all motors seen at the wheel (the I/r² terms of [alfares]'s M_u, M_v, M_l)."""
         return self.count * self.rotor_inertia * self.gear_ratio**2 / self.wheel_radius**2
 
 
@@ -80,8 +80,8 @@ class Drive:
     """How the axis is actuated."""
 
     kind: str = "force"  #: one of DRIVE_KINDS
-    time_constant: float = 0.0  #: s, first-order lag of a velocity drive (003 ideal velocity drive: 0)
-    speed_steps: int = 0  #: number of speed levels of full scale (004's N:1 discretization); 0 = continuous
+    time_constant: float = 0.0  #: s, first-order lag of a velocity drive ([imu2020] ideal velocity drive: 0)
+    speed_steps: int = 0  #: number of speed levels of full scale ([kress]'s N:1 discretization); 0 = continuous
     motor: InductionMotor | None = None
 
 
@@ -104,7 +104,7 @@ class Rope:
     length: float  #: m, nominal rope length from the trolley sheave to the hook (or to the load cog for single pendulums)
     min_length: float  #: m
     max_length: float  #: m
-    twist_stiffness: float = 0.0  #: N·m/rad, 001's Q (0 = no twist model)
+    twist_stiffness: float = 0.0  #: N·m/rad, [alfares]'s Q (0 = no twist model)
 
     def contains(self, length: float) -> bool:
         return self.min_length <= length <= self.max_length
@@ -113,13 +113,13 @@ class Rope:
 @dataclass(frozen=True)
 class Payload:
     mass: float  #: kg
-    inertia_axial: float = 0.0  #: kg·m², 001's I_a (about the rope axis)
-    inertia_transverse: float = 0.0  #: kg·m², 001's I_t (about an axis normal to the rope through the cog)
+    inertia_axial: float = 0.0  #: kg·m², [alfares]'s I_a (about the rope axis)
+    inertia_transverse: float = 0.0  #: kg·m², [alfares]'s I_t (about an axis normal to the rope through the cog)
 
 
 @dataclass(frozen=True)
 class Hook:
-    """Hook block for double-pendulum cranes (003): the rope ends at the hook, the load hangs below it."""
+    """Hook block for double-pendulum cranes ([imu2020]): the rope ends at the hook, the load hangs below it."""
 
     mass: float  #: kg
     sling_length: float  #: m, hook to load centre of gravity
@@ -175,7 +175,7 @@ class Crane:
     def natural_frequency(self, rope_length: float | None = None) -> float:
         """rad/s: the simple-pendulum frequency sqrt(g/l) at ``rope_length`` (default nominal).
 
-        This is the kinematic-input frequency used by the planners (000 eq. 4). For double-pendulum cranes
+        This is the kinematic-input frequency used by the planners ([hoang2014] eq. 4). For double-pendulum cranes
         use :func:`crane_description.physics.double_pendulum_modes`.
         """
         length = self.rope.length if rope_length is None else rope_length

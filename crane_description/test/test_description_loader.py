@@ -25,24 +25,24 @@ def test_every_named_crane_is_available_and_loads():
 
 
 def test_paper_numbers():
-    c = load("hoang_lab")  # seed 000
+    c = load("hoang_lab")  # [hoang2014]
     assert (c.trolley.mass, c.payload.mass, c.rope.length, c.trolley.friction.viscous) == (2.0, 0.85, 1.2, 10.0)
     assert c.trolley.limits.max_velocity == 0.5
-    assert c.natural_frequency() == pytest.approx(2.8592, abs=1e-4)  # 000 notes check 1
+    assert c.natural_frequency() == pytest.approx(2.8592, abs=1e-4)  # [hoang2014] notes check 1
     e = load("hoang_lab_experiment")
     assert e.rope.length == 0.6 and e.trolley.limits.max_velocity == 0.2
     assert e.natural_frequency() == pytest.approx(4.044, abs=1e-3)
-    g = load("container_gantry_45t")  # seed 001 Table 1
+    g = load("container_gantry_45t")  # [alfares] Table 1
     assert (g.bridge.mass, g.trolley.mass, g.payload.mass) == (1e6, 1e4, 45000.0)
     assert (g.payload.inertia_axial, g.payload.inertia_transverse, g.rope.twist_stiffness) == (4e4, 5e4, 150.0)
     assert g.rope.length == 20.0 and g.hoist is not None
     for axis in (g.trolley, g.bridge):
         assert axis.drive.kind == "induction_motor" and axis.drive.motor.motor_class
-    y = load("yusop_lab")  # seed 002
+    y = load("yusop_lab")  # [yusop2006]
     assert (y.trolley.mass, y.payload.mass, y.rope.length) == (1.0, 0.8, 0.305) and y.hoist is not None
-    o = load("ornl_overhead")  # seed 004
+    o = load("ornl_overhead")  # [kress]
     assert (o.trolley.mass, o.payload.mass, o.rope.length, o.gravity) == (1000.0, 10.0, 10.0, 10.0)
-    # 004: w_n^2 = (g/L)(1 + m/M) = 1.005 rad/s for the force-input model
+    # [kress]: w_n^2 = (g/L)(1 + m/M) = 1.005 rad/s for the force-input model
     assert math.sqrt(o.gravity / o.rope.length * (1 + o.payload.mass / o.trolley.mass)) == pytest.approx(1.005, abs=1e-3)
     x = load("ornl_overhead:experiment_14m")
     assert x.rope.length == 14.0 and x.variant == "experiment_14m"
@@ -50,7 +50,7 @@ def test_paper_numbers():
 
 
 def test_industrial_overhead_modes_match_identified_model():
-    """003: the identified denominator factors into 1.737 and 6.487 rad/s; our hook/load must match within 2 %."""
+    """[imu2020]: the identified denominator factors into 1.737 and 6.487 rad/s; our hook/load must match within 2 %."""
     c = load("industrial_overhead_5t")
     w1, w2 = double_pendulum_modes(c.hook.mass, c.payload.mass, c.rope.length, c.hook.sling_length, c.gravity)
     assert w1 == pytest.approx(1.737, rel=0.02)
@@ -128,7 +128,7 @@ def test_user_search_path(tmp_path, monkeypatch):
 
 
 def test_notch_and_force_input_helpers_004():
-    """004: ωn = 1.005 rad/s for M 1000, m 10, L 10, g 10; notch DC gain 1, zero at ωn, |N(j0.99)| ≈ 0.020 for
+    """[kress]: ωn = 1.005 rad/s for M 1000, m 10, L 10, g 10; notch DC gain 1, zero at ωn, |N(j0.99)| ≈ 0.020 for
     the 1 rad/s design; R(LF) curve of the notes."""
     from crane_description.physics import force_input_frequency, length_factor_residual, notch_magnitude
 

@@ -1,11 +1,11 @@
-# Al-Fares et al., "Electro-mechanical modelling and load sway control of gantry cranes" (shared/seeds/001),
-# Table 1. Axis mapping to this project's frame: 001's gantry travel u -> bridge (y), trolley v -> trolley (x),
-# rope l -> hoist. 001's motor data ("in [19]") is missing: every motor below is an ASSUMED class, see `assumed`.
+# Al-Fares et al., "Electro-mechanical modelling and load sway control of gantry cranes",
+# Table 1. Axis mapping to this project's frame: [alfares]'s gantry travel u -> bridge (y), trolley v -> trolley (x),
+# rope l -> hoist. [alfares]'s motor data ("in [19]") is missing: every motor below is an ASSUMED class, see `assumed`.
 name: container_gantry_45t
-source: "Al-Fares et al. (seed 001), Table 1 and Sec. 2-4"
+source: "Al-Fares et al. [alfares], Table 1 and Sec. 2-4"
 description: "45 t container gantry crane: 1000 t gantry, 10 t trolley, 20 m rope, induction-motor drives on three axes"
 gravity: 9.81
-trolley:                    # 001's v
+trolley:                    # [alfares]'s v
   name: trolley
   mass: 10000.0             # m2 [PAPER]
   drive:
@@ -32,7 +32,7 @@ trolley:                    # 001's v
     max_velocity: 1.6
     max_acceleration: 0.3
     max_force: 40000.0
-bridge:                     # 001's u (gantry travel)
+bridge:                     # [alfares]'s u (gantry travel)
   name: bridge
   mass: 1000000.0           # m1 [PAPER]
   drive:
@@ -59,7 +59,7 @@ bridge:                     # 001's u (gantry travel)
     max_velocity: 3.2
     max_acceleration: 0.35
     max_force: 420000.0
-hoist:                      # 001's l
+hoist:                      # [alfares]'s l
   name: hoist
   mass: 0.0
   drive:
@@ -90,11 +90,11 @@ rope: {length: 20.0, min_length: 3.0, max_length: 35.0, twist_stiffness: 150.0} 
 payload: {mass: 45000.0, inertia_axial: 40000.0, inertia_transverse: 50000.0}    # M, I_a, I_t [PAPER]
 imu: {frame_id: hook_imu, offset: [0.0, 0.0, 0.5], rate: 100.0, sensor_class: "Analog Devices ADIS16470"}
 assumed:
-  trolley.drive.motor: "001's motor data is missing; a 2 x 30 kW crane-duty motor class gives ~40 kN at the rail, enough for the 0.15 m/s^2 plan on 55 t"
-  bridge.drive.motor: "001's motor data is missing; 16 x 75 kW (typical of 1000 t gantries) gives ~400 kN for 0.3 m/s^2 on 1055 t"
-  hoist.drive.motor: "001's motor data is missing; 2 x 250 kW lifts 45 t at 1 m/s"
-  trolley.limits: "not printed; the 001 plan reaches 1.5 m/s and 0.15 m/s^2"
-  bridge.limits: "not printed; the 001 plan reaches 3 m/s and 0.3 m/s^2"
+  trolley.drive.motor: "[alfares]'s motor data is missing; a 2 x 30 kW crane-duty motor class gives ~40 kN at the rail, enough for the 0.15 m/s^2 plan on 55 t"
+  bridge.drive.motor: "[alfares]'s motor data is missing; 16 x 75 kW (typical of 1000 t gantries) gives ~400 kN for 0.3 m/s^2 on 1055 t"
+  hoist.drive.motor: "[alfares]'s motor data is missing; 2 x 250 kW lifts 45 t at 1 m/s"
+  trolley.limits: "not printed; the [alfares] plan reaches 1.5 m/s and 0.15 m/s^2"
+  bridge.limits: "not printed; the [alfares] plan reaches 3 m/s and 0.3 m/s^2"
   hoist.limits: "not printed; typical container-crane hoist"
   rope.min_length: "not printed"
   rope.max_length: "not printed"

@@ -1,8 +1,8 @@
 # Hoang et al., "Trajectory planning for overhead crane by trolley acceleration shaping", J. Mech. Sci. Technol.
-# 28(7) 2014 (shared/seeds/000), Sec. 5 simulation crane: eqs (1)-(2), Table 1.
+# 28(7) 2014, Sec. 5 simulation crane: eqs (1)-(2), Table 1.
 name: hoang_lab
-source: "Hoang, Lee, Kim et al., JMST 28(7) 2014 (seed 000), Sec. 5 simulation"
-description: "Laboratory 2-D overhead crane of 000's simulations: 2 kg trolley, 0.85 kg payload, 1.2 m rope, force input"
+source: "Hoang, Lee, Kim et al., JMST 28(7) 2014 [hoang2014], Sec. 5 simulation"
+description: "Laboratory 2-D overhead crane of [hoang2014]'s simulations: 2 kg trolley, 0.85 kg payload, 1.2 m rope, force input"
 gravity: 9.81
 trolley:
   name: trolley

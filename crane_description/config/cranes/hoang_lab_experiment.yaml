@@ -1,7 +1,7 @@
-# Hoang et al. 2014 (shared/seeds/000), Sec. 6 experiment rig: l = 0.6 m, x_d = 0.5 m, v_max = 0.2 m/s.
+# Hoang et al. 2014, Sec. 6 experiment rig: l = 0.6 m, x_d = 0.5 m, v_max = 0.2 m/s.
 name: hoang_lab_experiment
-source: "Hoang, Lee, Kim et al., JMST 28(7) 2014 (seed 000), Sec. 6 experiment"
-description: "000's experimental rig: same trolley and payload as the simulations, 0.6 m rope, 0.2 m/s"
+source: "Hoang, Lee, Kim et al., JMST 28(7) 2014 [hoang2014], Sec. 6 experiment"
+description: "[hoang2014]'s experimental rig: same trolley and payload as the simulations, 0.6 m rope, 0.2 m/s"
 gravity: 9.81
 trolley:
   name: trolley

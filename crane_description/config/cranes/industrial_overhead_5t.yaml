@@ -1,4 +1,4 @@
-# "Active anti-sway crane control using partial state feedback from inertial sensor" (shared/seeds/003):
+# "Active anti-sway crane control using partial state feedback from inertial sensor":
 # 5 t industrial overhead crane, hook + load double pendulum, ideal velocity drive (eqs 10-13).
 #
 # The paper prints no masses or lengths, only the identified model (eq. 21) whose denominator factors into the
@@ -8,7 +8,7 @@
 # mu <= 4 (load at most 3x the hook mass). A 200 kg hook block with a 300 kg test load (mu = 2.5) gives
 # l1 = 2.8094 m, l2 = 0.6743 m; rounded to 2.81 m and 0.674 m they give 1.737 and 6.487 rad/s (checked in a test).
 name: industrial_overhead_5t
-source: "Active anti-sway crane control using partial state feedback from inertial sensor (seed 003)"
+source: "Active anti-sway crane control using partial state feedback from inertial sensor [imu2020]"
 description: "5 t industrial overhead crane with a hook block and a load on a sling (double pendulum), IMU on the hook"
 gravity: 9.81
 trolley:
@@ -42,10 +42,10 @@ assumed:
   payload.mass: "not printed; a 300 kg test load (mu = 2.5)"
   trolley.mass: "not printed; typical 5 t single-girder trolley"
   bridge.mass: "not printed; typical 5 t, 12 m span bridge"
-  trolley.drive.time_constant: "003 assumes an ideal velocity drive; 50 ms VFD ramp lag assumed"
+  trolley.drive.time_constant: "[imu2020] assumes an ideal velocity drive; 50 ms VFD ramp lag assumed"
   bridge.drive.time_constant: "as trolley"
   trolley.limits: "not printed; 20-30 m/min trolley speed typical of 5 t cranes"
   bridge.limits: "not printed; 40 m/min travel speed typical of 5 t cranes"
   rope.min_length: "not printed"
   rope.max_length: "not printed"
-  imu: "003 uses an IMU on the hook without naming it; ADIS16470 class assumed"
+  imu: "[imu2020] uses an IMU on the hook without naming it; ADIS16470 class assumed"

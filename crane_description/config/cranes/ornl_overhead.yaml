@@ -1,8 +1,8 @@
-# Kress & Noakes, "Recent simulation conclusions for damped-oscillation control of cranes" (shared/seeds/004):
+# Kress & Noakes, "Recent simulation conclusions for damped-oscillation control of cranes":
 # Sec. 5 model M = 1000 kg, m = 10 kg, L = 10 m, g = 10 m/s^2 (the paper rounds g); variant: the ORNL experiment.
 name: ornl_overhead
-source: "Kress & Noakes (seed 004), Sec. 3-5 and the ORNL experiment"
-description: "004's simulation crane: 1000 kg trolley, 10 kg payload, 10 m rope; stick-slip friction studies"
+source: "Kress & Noakes [kress], Sec. 3-5 and the ORNL experiment"
+description: "[kress]'s simulation crane: 1000 kg trolley, 10 kg payload, 10 m rope; stick-slip friction studies"
 gravity: 10.0               # [PAPER] uses g = 10
 trolley:
   name: trolley
@@ -27,5 +27,5 @@ assumed:
   imu: "the paper has no IMU; an industrial ADIS16470 class is assumed"
 variants:
   experiment_14m:
-    description: "ORNL experiment: about 14 m rope, 0.135 Hz, about 1 m/s (004 Sec. 6)"
+    description: "ORNL experiment: about 14 m rope, 0.135 Hz, about 1 m/s ([kress] Sec. 6)"
     rope: {length: 14.0}

@@ -1,8 +1,8 @@
-# Yusop, "Input shaping for vibration-free positioning of flexible systems", M.Eng. thesis 2006 (shared/seeds/002),
+# Yusop, "Input shaping for vibration-free positioning of flexible systems", M.Eng. thesis 2006,
 # Ch. 4-5: laboratory overhead crane with hoisting, eqs 4.8-4.10; M = 1 kg, m = 0.8 kg, l = 0.305 m.
 name: yusop_lab
-source: "Yusop, M.Eng. thesis 2006 (seed 002), Sec. 4.3 and 5.4"
-description: "Small laboratory crane of 002: 1 kg trolley, 0.8 kg payload, 0.305 m rope, with hoisting"
+source: "Yusop, M.Eng. thesis 2006 [yusop2006], Sec. 4.3 and 5.4"
+description: "Small laboratory crane of [yusop2006]: 1 kg trolley, 0.8 kg payload, 0.305 m rope, with hoisting"
 gravity: 9.81
 trolley:
   name: trolley
@@ -16,7 +16,7 @@ trolley:
     max_force: 5.0
 hoist:
   name: hoist
-  mass: 0.0                 # 002 eq 4.10 has no drum inertia
+  mass: 0.0                 # [yusop2006] eq 4.10 has no drum inertia
   drive: {kind: force}
   limits:
     position_min: 0.1
@@ -30,7 +30,7 @@ imu: {frame_id: hook_imu, offset: [0.0, 0.0, 0.02], rate: 200.0, sensor_class: "
 assumed:
   trolley.limits.position_min: "rail not printed"
   trolley.limits.position_max: "rail not printed"
-  trolley.limits.max_velocity: "not printed; 002's profiles peak near 1.18 X_E alpha (< 1 m/s for its moves)"
+  trolley.limits.max_velocity: "not printed; [yusop2006]'s profiles peak near 1.18 X_E alpha (< 1 m/s for its moves)"
   trolley.limits.max_acceleration: "not printed; the +-1.8 N bang-bang gives 1.8 m/s^2 on the 1 kg trolley"
   trolley.limits.max_force: "not printed; above the 1.8 N bang-bang baseline"
   hoist.limits.max_velocity: "not printed; 'slow hoisting' (Sec. 5.4)"
