@@ -1,0 +1,227 @@
+"""The controller core (ROS-free): a control law per travel axis + the reference + supervision.
+
+``Controller.update(t, meas, sway, sway_fresh, state_fresh)`` is called once per control step and returns the
+command in the mode the crane's drives take (force for ``drive.kind: force``, else velocity). States as
+crane_msgs/ControllerStatus: IDLE (hold position, sway feedback on), TRACKING (follow the reference),
+STOPPING (controlled stop at the deceleration limit), FAULT (watchdog tripped and stopped: zero velocity).
+
+Laws (``law``):
+- ``feedforward`` — the shaped reference open loop (v = v_ref; force: (m_t+m_p) a_ref + f11 v_ref).
+- ``smc`` — [hoang2014] eq. 29/30 (:mod:`crane_controller.smc`), trolley feedback only.
+- ``partial_state`` — feedforward of the plan + [imu2020] sway feedback around the plan's predicted sway,
+  with a slow position loop v_sp = v_ref − k_p (x − x_ref) (our addition so moves end at the goal),
+  on both travel axes (:mod:`crane_controller.partial_state`).
+- ``pole_placement`` — [alfares] rank-1 sway feedback on force-driven two-axis cranes (:mod:`.pole_placement`).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import linear_models, partial_state, pole_placement, supervisor
+from .reference import Reference, hold
+from .smc import SlidingModeLaw, SmcGains, SmcPlant
+from .types import FORCE, SWAY_OF, TRAVEL_AXES, VELOCITY, AxisMeas, AxisRef, Sway
+
+LAWS = ("partial_state", "smc", "feedforward", "pole_placement")
+IDLE, TRACKING, STOPPING, FAULT = 0, 1, 2, 3  # crane_msgs/ControllerStatus STATE_*
+STATE_NAMES = {IDLE: "idle", TRACKING: "tracking", STOPPING: "stopping", FAULT: "fault"}
+
+
+@dataclass(frozen=True)
+class ControllerConfig:
+    law: str = "partial_state"
+    control_period: float = 0.01  #: s
+    rope_length: float = 0.0  #: m, design rope length (0 = the crane's nominal)
+    omega_d: float = 0.0  #: rad/s, partial_state Butterworth radius (0 = [imu2020]'s ratio 1.8/1.737 × ω1)
+    design: str = "design2"  #: partial_state design1 | design2
+    notch: bool = True  #: partial_state: [imu2020] eq. 26 notch (double-pendulum cranes)
+    position_gain: float = 0.0  #: 1/s, partial_state outer position loop (0 = 0.1 ω_d)
+    velocity_gain: float = 0.0  #: 1/s, force cranes: speed loop of acceleration laws (0 = 4 ω_d)
+    smc: SmcGains = field(default_factory=SmcGains)
+    soft_limit_margin: float = 0.05  #: m
+
+
+@dataclass
+class Output:
+    mode: str  #: velocity | force
+    values: dict[str, float]
+    saturated: bool
+    state: int
+    message: str
+    position_error: float
+    sway: dict[str, float]
+
+
+class Controller:
+    def __init__(self, crane, config: ControllerConfig = ControllerConfig()) -> None:
+        if config.law not in LAWS:
+            raise ValueError(f"control_law: unknown '{config.law}'; valid: {', '.join(LAWS)}")
+        self.crane, self.cfg = crane, config
+        self.axes = tuple(a for a in TRAVEL_AXES if any(ax.name == a for ax in crane.axes))
+        self.mode = FORCE if crane.trolley.drive.kind == "force" else VELOCITY
+        l = config.rope_length or crane.rope.length
+        if not crane.rope.contains(l):
+            raise ValueError(f"rope_length: {l} m is outside the crane's range "
+                             f"[{crane.rope.min_length}, {crane.rope.max_length}] m")
+        self.rope_length = l
+        self.dt = config.control_period
+        self.limits = {a: supervisor.AxisLimits.from_crane(crane, a, config.soft_limit_margin) for a in self.axes}
+        self.model = linear_models.for_crane(crane, l)
+        self.omega_d = config.omega_d or partial_state.default_omega_d(self.model)
+        self.gains = None
+        if config.law == "partial_state":
+            double = self.model.A.shape[0] == 5
+            if config.design == "design1" or not double:
+                self.gains = partial_state.design1(self.model, self.omega_d)
+            elif config.design == "design2":
+                notch = partial_state.second_mode_notch(self.model) if config.notch else None
+                self.gains = partial_state.design2(self.model, self.omega_d, notch)
+            else:
+                raise ValueError(f"design: must be design1 or design2, got '{config.design}'")
+        self.kp = config.position_gain or 0.1 * self.omega_d
+        self.kv = config.velocity_gain or 4.0 * self.omega_d
+        self.smc = {a: SlidingModeLaw(SmcPlant.from_crane(crane, a), config.smc, self.mode) for a in self.axes}
+        self.mass = {a: self.smc[a].plant.moving_mass for a in self.axes}
+        self.payload = crane.payload.mass + (crane.hook.mass if crane.hook is not None else 0.0)
+        self.rank1 = None
+        if config.law == "pole_placement":
+            if self.mode != FORCE or "bridge" not in self.axes:
+                raise ValueError("control_law: pole_placement ([alfares]) needs a two-axis crane with force drives")
+        self.state, self.message = IDLE, ""
+        self.reference: Reference | None = None
+        self.t_start = 0.0
+        self.v_int = {a: 0.0 for a in self.axes}
+        self.v_prev = {a: 0.0 for a in self.axes}
+        self.notch = {a: partial_state.DiscreteNotch(self.gains.notch if self.gains else None, self.dt)
+                      for a in self.axes}
+        self._initialised = False
+
+    # ---- commands from outside ---------------------------------------------------------------------------
+    def start(self, reference: Reference, t: float) -> None:
+        """Begin tracking ``reference`` (times relative to ``t``)."""
+        self.reference, self.t_start = reference, t
+        self.state, self.message = TRACKING, ""
+        if self.cfg.law == "pole_placement":
+            acc = [float(np.max(np.abs(reference.axes[a]["acceleration"]))) if a in reference.axes else 0.0
+                   for a in ("trolley", "bridge")]
+            self.rank1 = pole_placement.design(self.crane, acc if any(acc) else (1.0, 1.0), self.rope_length)
+
+    def stop(self, t: float, meas: dict[str, AxisMeas], why: str, fault: bool = False) -> None:
+        """Controlled stop from the current motion at the deceleration limit."""
+        vel = {a: (self.v_int[a] if self.mode == VELOCITY else meas[a].velocity) for a in self.axes}
+        ref = supervisor.stop_reference({a: meas[a].position for a in self.axes}, vel, self.limits, self.dt)
+        self.reference, self.t_start = ref, t
+        self.state, self.message = STOPPING, why
+        self._fault_after_stop = fault
+
+    @property
+    def moving(self) -> bool:
+        return self.state in (TRACKING, STOPPING)
+
+    # ---- the control step --------------------------------------------------------------------------------
+    def update(self, t: float, meas: dict[str, AxisMeas], sway: dict[str, Sway], sway_ok: bool = True,
+               why_not: str = "") -> Output:
+        if not self._initialised:
+            for a in self.axes:
+                self.v_int[a] = self.v_prev[a] = meas[a].velocity
+            self._initialised = True
+        if self.reference is None:
+            self.reference = hold({a: meas[a].position for a in self.axes})
+            self.t_start = t
+        if not sway_ok and self.needs_sway and self.state in (IDLE, TRACKING):
+            self.stop(t, meas, why_not or "sway estimate missing", fault=True)
+        tau = t - self.t_start
+        refs = self.reference.sample(tau)
+        if self.state == STOPPING and tau >= self.reference.duration:
+            if getattr(self, "_fault_after_stop", False):
+                self.state = FAULT
+            else:
+                self.state, self.message = IDLE, self.message
+            self.reference = hold({a: refs[a].position for a in self.axes})
+            self.t_start = t
+        if self.state == FAULT and sway_ok:
+            self.state, self.message = IDLE, "recovered: " + self.message
+        use_sway = sway_ok and self.state != FAULT
+        values, sat = {}, False
+        if self.state == FAULT:
+            for a in self.axes:
+                self.v_int[a] = 0.0
+                values[a] = 0.0 if self.mode == VELOCITY else self._force_for(a, 0.0, meas, sway, -self.kv * meas[a].velocity)
+        elif self.cfg.law == "pole_placement" and self.state == TRACKING and use_sway:
+            values, sat = self._pole_placement(refs, meas, sway)
+        else:
+            for a in self.axes:
+                ref = refs.get(a) or AxisRef(meas[a].position)
+                s = sway.get(SWAY_OF[a], Sway()) if use_sway else None
+                v, s_ = self._axis(a, ref, meas[a], s)
+                values[a], sat = v, sat or s_
+        err = max((abs(meas[a].position - refs[a].position) for a in refs if a in meas), default=0.0)
+        sw = {k: (v.angle if use_sway else 0.0) for k, v in sway.items()}
+        return Output(self.mode, values, sat, self.state, self.message, err, sw)
+
+    @property
+    def needs_sway(self) -> bool:
+        return self.cfg.law in ("partial_state", "pole_placement")
+
+    def _axis(self, a: str, ref: AxisRef, m: AxisMeas, s: Sway | None) -> tuple[float, bool]:
+        law, lim = self.cfg.law, self.limits[a]
+        if law == "smc":
+            u = self.smc[a].command(ref, m)
+            return self._limit(a, u, m)
+        if law == "feedforward" or s is None or self.gains is None:
+            if self.mode == VELOCITY:
+                # open loop: the planned speed (+ hold/stop tracking through the position when not a plan)
+                v = ref.velocity if law == "feedforward" else ref.velocity - self.kp * (m.position - ref.position)
+                return self._limit(a, v, m)
+            u = self.mass[a] * ref.acceleration + self.smc[a].plant.viscous * ref.velocity
+            if law != "feedforward":
+                u += self.mass[a] * (self.kv * (ref.velocity - m.velocity) + self.kp * self.kv * (ref.position - m.position))
+            return self._limit(a, u, m)
+        g = self.gains
+        d_theta, d_rate = s.angle - ref.sway, s.rate - ref.sway_rate
+        sway_part = self.notch[a](-g.k1 * d_theta - g.k2 * d_rate)
+        v_sp = ref.velocity - self.kp * (m.position - ref.position)
+        acc = ref.acceleration + sway_part - g.k3 * (self.v_int[a] - v_sp)
+        v_new = self.v_int[a] + acc * self.dt
+        if self.mode == VELOCITY:
+            v, sat = supervisor.limit_velocity(v_new, self.v_prev[a], m.position, self.dt, lim)
+            self.v_int[a] = self.v_prev[a] = v  # anti-windup: the integrator holds what was commanded
+            return v, sat
+        self.v_int[a] = max(-lim.max_velocity, min(lim.max_velocity, v_new))
+        u = self._force_for(a, acc, m, {SWAY_OF[a]: s}, self.kv * (self.v_int[a] - m.velocity))
+        return self._limit(a, u, m)
+
+    def _force_for(self, a: str, acc: float, m: AxisMeas, sway, speed_loop: float) -> float:
+        """Force realising the acceleration ``acc`` on the trolley–pendulum ([hoang2014] eqs 1–2 solved for u)."""
+        s = sway.get(SWAY_OF[a], Sway()) if sway else Sway()
+        th, thd = s.angle, s.rate
+        mt = self.mass[a] - self.payload
+        mp = self.payload
+        u = ((mt + mp * math.sin(th) ** 2) * (acc + speed_loop) - mp * self.crane.gravity * math.sin(th) * math.cos(th)
+             - mp * self.rope_length * thd**2 * math.sin(th) + self.smc[a].plant.viscous * m.velocity)
+        return u
+
+    def _limit(self, a: str, u: float, m: AxisMeas) -> tuple[float, bool]:
+        lim = self.limits[a]
+        if self.mode == VELOCITY:
+            v, sat = supervisor.limit_velocity(u, self.v_prev[a], m.position, self.dt, lim)
+            self.v_prev[a] = self.v_int[a] = v
+            return v, sat
+        return supervisor.limit_force(u, m.position, m.velocity, self.mass[a], lim)
+
+    def _pole_placement(self, refs, meas, sway) -> tuple[dict[str, float], bool]:
+        sx, sy = sway.get("x", Sway()), sway.get("y", Sway())
+        g = self.crane.gravity
+        ax, ay = refs["trolley"].acceleration, refs["bridge"].acceleration
+        X = np.array([sx.angle + ax / g, sy.angle + ay / g, sx.rate, sy.rate])  # [alfares] eq. 24 nominal
+        F = self.rank1.forces(X)
+        out, sat = {}, False
+        for i, a in enumerate(("trolley", "bridge")):
+            r = refs[a]
+            u = self.mass[a] * r.acceleration + self.smc[a].plant.viscous * meas[a].velocity + F[i]
+            out[a], s = self._limit(a, u, meas[a])
+            sat = sat or s
+        return out, sat

@@ -1,0 +1,132 @@
+"""The trajectory being executed: validated samples per axis, looked up per control step (ROS-free).
+
+Validation (an invalid reference is rejected with a message naming what is wrong): at least one point, finite
+numbers, strictly increasing time from 0, positions inside the rails of the crane. The sway the plan predicts
+(the nominal the sway feedback acts around) is the linear pendulum response at the design rope length to the
+planned acceleration ([hoang2014] eq. 4), integrated once at load time.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import signal
+
+from .types import TRAVEL_AXES, AxisRef
+
+
+class ReferenceError(ValueError):
+    """An invalid reference; the message names the offending field."""
+
+
+@dataclass
+class Reference:
+    t: np.ndarray  #: s from the start of the move
+    axes: dict[str, dict[str, np.ndarray]]  #: axis -> {position, velocity, acceleration, sway, sway_rate}
+    method: str = ""
+
+    @property
+    def duration(self) -> float:
+        return float(self.t[-1])
+
+    @property
+    def goal(self) -> dict[str, float]:
+        return {a: float(v["position"][-1]) for a, v in self.axes.items()}
+
+    def sample(self, t: float) -> dict[str, AxisRef]:
+        """Linear interpolation inside the plan; the last sample (at rest) after it, the first before it."""
+        tt = self.t
+        if t <= tt[0]:
+            i, f = 0, 0.0
+        elif t >= tt[-1]:
+            i, f = len(tt) - 1, 0.0
+        else:
+            i = int(np.searchsorted(tt, t, side="right")) - 1
+            f = (t - tt[i]) / (tt[i + 1] - tt[i])
+        out = {}
+        for a, s in self.axes.items():
+            if f == 0.0:
+                out[a] = AxisRef(float(s["position"][i]), float(s["velocity"][i]), float(s["acceleration"][i]),
+                                 float(s["sway"][i]), float(s["sway_rate"][i]))
+            else:
+                v = [float(s[k][i] + f * (s[k][i + 1] - s[k][i]))
+                     for k in ("position", "velocity", "acceleration", "sway", "sway_rate")]
+                out[a] = AxisRef(*v)
+        return out
+
+
+def hold(positions: dict[str, float]) -> Reference:
+    """A reference that holds the given positions (idle)."""
+    t = np.array([0.0, 1.0])
+    z = np.zeros(2)
+    return Reference(t, {a: {"position": np.full(2, p), "velocity": z, "acceleration": z, "sway": z,
+                             "sway_rate": z} for a, p in positions.items()}, "hold")
+
+
+def predicted_sway(t: np.ndarray, accel: np.ndarray, rope_length: float, gravity: float) -> tuple[np.ndarray, np.ndarray]:
+    """θ, θ̇ of θ̈ + (g/l) θ = −a/l from rest ([hoang2014] eq. 4), linear interpolation of a (scipy.signal.lsim)."""
+    if len(t) < 2 or not np.any(accel):
+        return np.zeros_like(t), np.zeros_like(t)
+    sys = signal.StateSpace([[0.0, 1.0], [-gravity / rope_length, 0.0]], [[0.0], [-1.0 / rope_length]],
+                            np.eye(2), np.zeros((2, 1)))
+    _, y, _ = signal.lsim(sys, accel, t - t[0])
+    return y[:, 0], y[:, 1]
+
+
+def from_arrays(t, axes: dict[str, dict[str, np.ndarray]], crane, rope_length: float | None = None,
+                method: str = "", soft_margin: float = 0.0) -> Reference:
+    """Validate and build. ``axes``: axis -> {"position": …, optional "velocity", "acceleration"} sampled on t."""
+    t = np.asarray(t, float)
+    if t.ndim != 1 or t.size < 1:
+        raise ReferenceError("trajectory: has no points")
+    if not np.all(np.isfinite(t)):
+        raise ReferenceError("trajectory.time_from_start: is not finite")
+    if t.size > 1 and not np.all(np.diff(t) > 0):
+        k = int(np.argmax(~(np.diff(t) > 0))) + 1
+        raise ReferenceError(f"trajectory.time_from_start: not strictly increasing at point {k} "
+                             f"({t[k - 1]:.6g} s then {t[k]:.6g} s)")
+    l = crane.rope.length if not rope_length else float(rope_length)
+    out: dict[str, dict[str, np.ndarray]] = {}
+    for axis, s in axes.items():
+        if axis not in TRAVEL_AXES:
+            if axis == "hoist":
+                continue  # hoisting during the move is held by the sim's brake; the controller drives travel axes
+            raise ReferenceError(f"trajectory.joint_names: unknown joint '{axis}' (trolley, bridge, hoist)")
+        try:
+            lim = crane.axis(axis).limits
+        except KeyError:
+            raise ReferenceError(f"trajectory.joint_names: crane '{crane.name}' has no axis '{axis}'") from None
+        arr = {}
+        for k in ("position", "velocity", "acceleration"):
+            v = s.get(k)
+            v = np.zeros_like(t) if v is None or len(v) == 0 else np.asarray(v, float)
+            if v.shape != t.shape:
+                raise ReferenceError(f"trajectory.{axis}.{k}: {v.size} values for {t.size} points")
+            if not np.all(np.isfinite(v)):
+                k_bad = int(np.argmax(~np.isfinite(v)))
+                raise ReferenceError(f"trajectory.{axis}.{k}: not finite at point {k_bad} ({v[k_bad]})")
+            arr[k] = v
+        lo, hi = lim.position_min + soft_margin, lim.position_max - soft_margin
+        p = arr["position"]
+        if p.min() < lo - 1e-9 or p.max() > hi + 1e-9:
+            bad = float(p.min() if p.min() < lo - 1e-9 else p.max())
+            raise ReferenceError(f"trajectory.{axis}.position: {bad:.6g} m is outside the rails "
+                                 f"[{lo:.6g}, {hi:.6g}] m (rail with the soft-limit margin)")
+        arr["sway"], arr["sway_rate"] = predicted_sway(t, arr["acceleration"], l, crane.gravity)
+        out[axis] = arr
+    if not out:
+        raise ReferenceError("trajectory.joint_names: no travel axis (trolley or bridge)")
+    return Reference(t - t[0], out, method)
+
+
+def from_plan(plan, crane, soft_margin: float = 0.0) -> Reference:
+    """From a crane_planner Plan."""
+    ax = {a: {"position": tr.position, "velocity": tr.velocity, "acceleration": tr.acceleration}
+          for a, tr in plan.axes.items()}
+    t = next(iter(plan.axes.values())).t
+    return from_arrays(t, ax, crane, plan.rope_length, plan.method, soft_margin)
+
+
+def is_finite(*values: float) -> bool:
+    return all(math.isfinite(v) for v in values)
