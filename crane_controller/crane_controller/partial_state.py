@@ -176,3 +176,23 @@ def default_omega_d(model: LinearModel) -> float:
     """[imu2020] chose ω_d = 1.8 rad/s on a crane whose first mode is 1.737 rad/s: the same ratio here."""
     w = modes(model)[0][0] if model.A.shape[0] == 5 else math.sqrt(-model.A[1, 0])
     return float(w * 1.8 / 1.7372)
+
+
+def free_real_pole(model: LinearModel, omega_d: float, notch: Notch | None) -> float:
+    """Design 2: the free real closed-loop pole nearest to the placed −ω_d (nan if none is real)."""
+    poles = closed_loop_poles(model, design2(model, omega_d, notch))
+    real = poles[np.abs(poles.imag) < 1e-7].real
+    real = real[np.abs(real + omega_d) > 1e-6 * omega_d]
+    return float(real[np.argmin(np.abs(real + omega_d))]) if real.size else math.nan
+
+
+def free_pole_meets_omega_d(model: LinearModel, notch: Notch | None, lo: float = 1.0, hi: float = 2.5,
+                            step: float = 0.005) -> float:
+    """ω_d at which the free real pole of design 2 crosses −ω_d (first sign change of free + ω_d on a grid,
+    refined linearly)."""
+    grid = np.arange(lo, hi + step / 2, step)
+    gaps = np.array([free_real_pole(model, w, notch) + w for w in grid])
+    for i in range(len(grid) - 1):
+        if np.isfinite(gaps[i]) and np.isfinite(gaps[i + 1]) and gaps[i] < 0 <= gaps[i + 1]:
+            return float(grid[i] - gaps[i] * (grid[i + 1] - grid[i]) / (gaps[i + 1] - gaps[i]))
+    return math.nan

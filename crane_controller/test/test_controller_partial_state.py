@@ -1,0 +1,117 @@
+"""[imu2020] partial-state feedback: placed poles exact; design 2 + notch stable for ω_d ∈ [0.01, 1.8] rad/s;
+without the notch the second mode goes unstable on the paper's identified model; design 1 destabilises the
+full model at low ω_d; the free real pole meets −ω_d near 1.8 rad/s; the discrete notch is the continuous one."""
+import numpy as np
+import pytest
+from crane_description import double_pendulum_modes, load
+from scipy import signal
+
+from crane_controller import identified, linear_models as lm, partial_state as ps
+
+WD_RANGE = np.r_[0.01, np.linspace(0.05, 1.8, 36)]
+
+
+@pytest.fixture(scope="module")
+def model():
+    c = load("industrial_overhead_5t")
+    # the paper's identified modal damping ([imu2020] eq. 21: ζ1 = 0.00171, ζ2 = 0.00664)
+    return lm.for_crane(c, damping_ratios=tuple(identified.modes()[1]))
+
+
+def test_linear_model_modes_match_the_description():
+    c = load("industrial_overhead_5t")
+    w, _ = lm.modes(lm.for_crane(c))
+    assert w == pytest.approx(double_pendulum_modes(c.hook.mass, c.payload.mass, c.rope.length,
+                                                    c.hook.sling_length, c.gravity), rel=1e-9)
+    assert w == pytest.approx(identified.modes()[0], rel=2e-3)  # the crane was built from eq. 21's modes
+
+
+def test_linear_model_is_crane_sims_linearisation():
+    """The design model equals the Jacobian of crane_sim's double-pendulum plant at rest (acceleration input)."""
+    from crane_sim.simulator import CraneSimulator, SimConfig
+    from crane_sim.numeric_model import AxisInput, ACCELERATION
+
+    sim = CraneSimulator(SimConfig(crane="industrial_overhead_5t", model="double_pendulum", imu_noise=False))
+    m = sim.plant.model
+    q0, qd0 = m.rest_state(None)
+    names = m.coordinate_names
+    idx = [names.index("swing_x"), names.index("load_swing_x")]
+    lin = lm.for_crane(load("industrial_overhead_5t"))
+    h = 1e-6
+
+    def qdd(q, a):
+        inp = {ax: AxisInput(ACCELERATION, 0.0) for ax in m.axes}
+        inp["trolley"] = AxisInput(ACCELERATION, a)
+        return m.accelerations(q, qd0, inp)[idx]
+
+    for j, i in enumerate(idx):
+        dq = np.zeros_like(q0)
+        dq[i] = h
+        assert (qdd(q0 + dq, 0.0) - qdd(q0 - dq, 0.0)) / (2 * h) == pytest.approx(lin.A[2:4, j], rel=1e-5, abs=1e-6)
+    assert (qdd(q0, h) - qdd(q0, -h)) / (2 * h) == pytest.approx(lin.B[2:4, 0], rel=1e-5)
+
+
+def test_butterworth_pattern():
+    p = ps.butterworth_poles(1.8)
+    assert np.sort_complex(p) == pytest.approx(np.sort_complex([-1.8, -0.9 + 1.5588457j, -0.9 - 1.5588457j]))
+
+
+@pytest.mark.parametrize("design", ["design1", "design2", "design2+notch"])
+def test_placed_poles_are_exact(model, design):
+    wd = 1.8
+    if design == "design1":
+        g = ps.design1(model, wd)
+        poles = ps.closed_loop_poles(lm.reduced_mode1(model), g)
+    else:
+        g = ps.design2(model, wd, ps.second_mode_notch(model) if design.endswith("notch") else None)
+        poles = ps.closed_loop_poles(model, g)
+    for p in ps.butterworth_poles(wd):
+        assert np.min(np.abs(poles - p)) < 1e-9
+
+
+def test_design2_with_notch_stable_over_the_papers_range(model):
+    notch = ps.second_mode_notch(model)
+    worst = max(ps.closed_loop_poles(model, ps.design2(model, wd, notch)).real.max() for wd in WD_RANGE)
+    assert worst < 0
+    # and on the paper's own identified control model (eq. 22)
+    worst_id = max(identified.design2(wd, identified.mode2_notch())[1].real.max() for wd in WD_RANGE)
+    assert worst_id < 0
+
+
+def test_without_notch_the_second_mode_goes_unstable():
+    """[imu2020]: design 2 without the notch destabilises mode 2 (identified model): a pole pair near ω2 in the
+    right half plane."""
+    w2 = identified.modes()[0][1]
+    _, poles = identified.design2(1.8, None)
+    unstable = poles[poles.real > 0]
+    assert unstable.size == 2 and np.all(np.abs(np.abs(unstable) - w2) < 0.5)
+    k, with_notch = identified.design2(1.8, identified.mode2_notch())
+    assert with_notch.real.max() < 0
+
+
+def test_design1_on_the_full_model_is_unstable_at_low_bandwidth(model):
+    assert ps.closed_loop_poles(model, ps.design1(model, 0.05)).real.max() > 0
+    assert ps.closed_loop_poles(model, ps.design1(model, 1.8)).real.max() < 0
+
+
+def test_free_real_pole_meets_minus_omega_d_near_1_8(model):
+    notch = ps.second_mode_notch(model)
+    wd = ps.free_pole_meets_omega_d(model, notch)
+    assert wd == pytest.approx(1.81, abs=0.05)  # reading notes [D]: ≈ 1.81 rad/s
+    assert ps.free_real_pole(model, wd - 0.1, notch) < -(wd - 0.1)  # left of −ω_d before, right after
+    assert ps.free_real_pole(model, wd + 0.02, notch) > -(wd + 0.02)
+
+
+def test_discrete_notch_matches_the_continuous_one():
+    n = ps.Notch(6.487, 0.00664)
+    dt = 0.01
+    d = ps.DiscreteNotch(n, dt)
+    w = np.array([0.5, 1.737, 3.0])
+    _, h = signal.freqz(d.b, d.a, worN=w * dt)
+    hc = np.array([n(1j * x) for x in w])
+    assert np.abs(h) == pytest.approx(np.abs(hc), abs=0.02)
+    # the impulse response of the biquad equals scipy's lfilter of the same coefficients
+    x = np.zeros(50)
+    x[0] = 1.0
+    y = [d(v) for v in x]
+    assert y == pytest.approx(signal.lfilter(d.b, d.a, x), abs=1e-12)
