@@ -23,7 +23,7 @@ import sympy as sp
 
 from .derivation import CompiledModel
 
-_MODES = {"force": 0, "acceleration": 1, "velocity": 2}
+_MODES = {"force": 0, "acceleration": 1, "velocity": 2, "drive": 3}
 #: -fno-math-errno lets the compiler fuse sin/cos pairs (no effect on the values); no fast-math
 _CFLAGS = ("-O3", "-fno-math-errno", "-shared", "-fPIC")
 
@@ -45,40 +45,81 @@ static int solve_free(int n, const double *M, const double *rhs, const int *isfr
     return 0;
 }
 
-/* q'' for axis inputs u (n_axes) in modes (0 force, 1 acceleration, 2 velocity with lag tau); forces out. */
-static int accel(const double *q, const double *qd, const double *p, int na, const int *aidx, const int *mode,
-                 const double *u, const double *tau, double *qdd, double *force) {
+/* q'' for axis inputs u (n_axes) in modes (0 force, 1 acceleration, 2 velocity with lag tau; 3 = drive, already
+   resolved to 1 by the caller) plus extra generalized forces tes; axis forces out. */
+static int accel_core(const double *q, const double *qd, const double *p, int na, const int *aidx, const int *mode,
+                      const double *u, const double *tau, const double *tes, double *qdd, double *force) {
     double M[NQ * NQ], h[NQ], rhs[NQ]; int isfree[NQ], i, j, a;
     eval_M(q, p, M); eval_h(q, qd, p, h);
-    for (i = 0; i < NQ; ++i) { rhs[i] = -h[i]; isfree[i] = 1; }
+    for (i = 0; i < NQ; ++i) { rhs[i] = tes[i] - h[i]; isfree[i] = 1; }
     for (a = 0; a < na; ++a) {
         i = aidx[a];
         if (mode[a] == 0) rhs[i] += u[a];
-        else { isfree[i] = 0; qdd[i] = mode[a] == 1 ? u[a] : (u[a] - qd[i]) / tau[a]; }
+        else { isfree[i] = 0; qdd[i] = mode[a] == 2 ? (u[a] - qd[i]) / tau[a] : u[a]; }
     }
     for (i = 0; i < NQ; ++i) if (!isfree[i]) for (j = 0; j < NQ; ++j) if (isfree[j]) rhs[j] -= M[j * NQ + i] * qdd[i];
     if (solve_free(NQ, M, rhs, isfree, qdd)) return 1;
     for (a = 0; a < na; ++a) {
         i = aidx[a];
         if (mode[a] == 0) { force[a] = u[a]; continue; }
-        double s = h[i]; for (j = 0; j < NQ; ++j) s += M[i * NQ + j] * qdd[j];
+        double s = h[i] - tes[i]; for (j = 0; j < NQ; ++j) s += M[i * NQ + j] * qdd[j];
         for (j = 0; j < na; ++j) if (aidx[j] == i && mode[j] == 0) s -= u[j];
         force[a] = s;
     }
     return 0;
 }
 
-/* One scenario: vals (steps+1, na) at step boundaries; linear: interpolate at RK4 stages (else hold). */
-int simulate(int steps, double dt, const double *p, const double *q0, const double *qd0, int na, const int *aidx,
-             const int *mode, const double *vals, const double *tau, int linear, int every,
-             double *Q, double *QD, double *QDD, double *F) {
+/* End stops (crane_sim.end_stops): es = ne x (index, lo, hi, k, c, fmax). Buffer forces act on free/force
+   coordinates; a prescribed axis in contact becomes force-driven by its clipped drive force + the buffer. */
+static int accel(const double *q, const double *qd, const double *p, int na, const int *aidx, const int *mode,
+                 const double *u, const double *tau, int ne, const double *es, double *qdd, double *force) {
+    double tes[NQ], fes[NQ], u2[NA]; int m2[NA], contact[NQ], pres[NQ], i, a, e, any = 0, anyp = 0;
+    for (i = 0; i < NQ; ++i) { tes[i] = 0.0; fes[i] = 0.0; contact[i] = 0; pres[i] = 0; }
+    for (a = 0; a < na; ++a) if (mode[a] != 0) pres[aidx[a]] = 1;
+    for (e = 0; e < ne; ++e) {
+        const double *E = es + 6 * e; int k = (int)E[0]; double x = q[k], v = qd[k], f = 0.0;
+        if (x < E[1]) { f = E[3] * (E[1] - x) - E[4] * v; if (f < 0.0) f = 0.0; }
+        else if (x > E[2]) { f = -(E[3] * (x - E[2]) + E[4] * v); if (f > 0.0) f = 0.0; }
+        if (f != 0.0) { any = 1; fes[k] += f; contact[k] = 1; if (pres[k]) anyp = 1; else tes[k] += f; }
+    }
+    if (accel_core(q, qd, p, na, aidx, mode, u, tau, tes, qdd, force)) return 1;
+    if (!any || !anyp) return 0;
+    for (a = 0; a < na; ++a) {
+        m2[a] = mode[a]; u2[a] = u[a];
+        i = aidx[a];
+        if (mode[a] != 0 && contact[i]) {
+            double fmax = 0.0;
+            for (e = 0; e < ne; ++e) if ((int)es[6 * e] == i) fmax = es[6 * e + 5];
+            double d = force[a] > fmax ? fmax : (force[a] < -fmax ? -fmax : force[a]);
+            m2[a] = 0; u2[a] = d + fes[i]; force[a] = d;
+        }
+    }
     double fk[NA];
-    double q[NQ], v[NQ], a1[NQ], a2[NQ], a3[NQ], a4[NQ], qs[NQ], vs[NQ], u[NA], fdum[NA];
-    int i, k, a;
+    if (accel_core(q, qd, p, na, aidx, m2, u2, tau, tes, qdd, fk)) return 1;
+    for (a = 0; a < na; ++a) if (m2[a] != 0 || mode[a] == 0) force[a] = fk[a];
+    return 0;
+}
+
+/* One scenario: vals (steps+1, na) at step boundaries; linear: interpolate at RK4 stages (else hold).
+   Mode 3 (digital velocity drive): a = sat_amax((v_ref - v)/tau) at the step start, held over the step. */
+int simulate(int steps, double dt, const double *p, const double *q0, const double *qd0, int na, const int *aidx,
+             const int *mode_in, const double *vals, const double *tau, const double *amax, int ne, const double *es,
+             int linear, int every, double *Q, double *QD, double *QDD, double *F) {
+    double fk[NA];
+    double q[NQ], v[NQ], a1[NQ], a2[NQ], a3[NQ], a4[NQ], qs[NQ], vs[NQ], u[NA], fdum[NA], u0[NA], u1[NA];
+    int mode[NA], i, k, a;
     for (i = 0; i < NQ; ++i) { q[i] = q0[i]; v[i] = qd0[i]; }
     for (k = 0; k <= steps; ++k) {
-        const double *u0 = vals + k * na, *u1 = vals + (k < steps ? k + 1 : k) * na;
-        if (accel(q, v, p, na, aidx, mode, u0, tau, a1, fk)) return k + 1;
+        const double *w0 = vals + k * na, *w1 = vals + (k < steps ? k + 1 : k) * na;
+        for (a = 0; a < na; ++a) {
+            mode[a] = mode_in[a]; u0[a] = w0[a]; u1[a] = w1[a];
+            if (mode_in[a] == 3) {
+                double acc = (w0[a] - v[aidx[a]]) / tau[a];
+                if (acc > amax[a]) acc = amax[a]; else if (acc < -amax[a]) acc = -amax[a];
+                mode[a] = 1; u0[a] = u1[a] = acc;
+            }
+        }
+        if (accel(q, v, p, na, aidx, mode, u0, tau, ne, es, a1, fk)) return k + 1;
         if (k % every == 0) {
             long r = k / every;
             for (i = 0; i < NQ; ++i) { Q[r * NQ + i] = q[i]; QD[r * NQ + i] = v[i]; QDD[r * NQ + i] = a1[i]; }
@@ -87,12 +128,45 @@ int simulate(int steps, double dt, const double *p, const double *q0, const doub
         if (k == steps) break;
         for (a = 0; a < na; ++a) u[a] = linear ? 0.5 * (u0[a] + u1[a]) : u0[a];
         for (i = 0; i < NQ; ++i) { qs[i] = q[i] + 0.5 * dt * v[i]; vs[i] = v[i] + 0.5 * dt * a1[i]; }
-        if (accel(qs, vs, p, na, aidx, mode, u, tau, a2, fdum)) return k + 1;
+        if (accel(qs, vs, p, na, aidx, mode, u, tau, ne, es, a2, fdum)) return k + 1;
         for (i = 0; i < NQ; ++i) { qs[i] = q[i] + 0.5 * dt * (v[i] + 0.5 * dt * a1[i]); vs[i] = v[i] + 0.5 * dt * a2[i]; }
-        if (accel(qs, vs, p, na, aidx, mode, u, tau, a3, fdum)) return k + 1;
+        if (accel(qs, vs, p, na, aidx, mode, u, tau, ne, es, a3, fdum)) return k + 1;
         for (i = 0; i < NQ; ++i) { qs[i] = q[i] + dt * (v[i] + 0.5 * dt * a2[i]); vs[i] = v[i] + dt * a3[i]; }
         for (a = 0; a < na; ++a) u[a] = linear ? u1[a] : u0[a];
-        if (accel(qs, vs, p, na, aidx, mode, u, tau, a4, fdum)) return k + 1;
+        if (accel(qs, vs, p, na, aidx, mode, u, tau, ne, es, a4, fdum)) return k + 1;
+        for (i = 0; i < NQ; ++i) {
+            double v2 = v[i] + 0.5 * dt * a1[i], v3 = v[i] + 0.5 * dt * a2[i], v4 = v[i] + dt * a3[i];
+            q[i] += dt / 6.0 * (v[i] + 2.0 * v2 + 2.0 * v3 + v4);
+            v[i] += dt / 6.0 * (a1[i] + 2.0 * a2[i] + 2.0 * a3[i] + a4[i]);
+        }
+    }
+    return 0;
+}
+
+/* Advance one scenario in place by `steps` steps holding the inputs u (modes as simulate, 3 = sampled drive);
+   qdd and force get the solution at the final state (the inputs resolved there). */
+int advance(int steps, double dt, const double *p, double *q, double *v, int na, const int *aidx,
+            const int *mode_in, const double *uin, const double *tau, const double *amax, int ne, const double *es,
+            double *qdd, double *force) {
+    double a1[NQ], a2[NQ], a3[NQ], a4[NQ], qs[NQ], vs[NQ], u[NA], fdum[NA];
+    int mode[NA], i, k, a;
+    for (k = 0; k <= steps; ++k) {
+        for (a = 0; a < na; ++a) {
+            mode[a] = mode_in[a]; u[a] = uin[a];
+            if (mode_in[a] == 3) {
+                double acc = (uin[a] - v[aidx[a]]) / tau[a];
+                if (acc > amax[a]) acc = amax[a]; else if (acc < -amax[a]) acc = -amax[a];
+                mode[a] = 1; u[a] = acc;
+            }
+        }
+        if (accel(q, v, p, na, aidx, mode, u, tau, ne, es, a1, force)) return k + 1;
+        if (k == steps) { for (i = 0; i < NQ; ++i) qdd[i] = a1[i]; break; }
+        for (i = 0; i < NQ; ++i) { qs[i] = q[i] + 0.5 * dt * v[i]; vs[i] = v[i] + 0.5 * dt * a1[i]; }
+        if (accel(qs, vs, p, na, aidx, mode, u, tau, ne, es, a2, fdum)) return k + 1;
+        for (i = 0; i < NQ; ++i) { qs[i] = q[i] + 0.5 * dt * (v[i] + 0.5 * dt * a1[i]); vs[i] = v[i] + 0.5 * dt * a2[i]; }
+        if (accel(qs, vs, p, na, aidx, mode, u, tau, ne, es, a3, fdum)) return k + 1;
+        for (i = 0; i < NQ; ++i) { qs[i] = q[i] + dt * (v[i] + 0.5 * dt * a2[i]); vs[i] = v[i] + dt * a3[i]; }
+        if (accel(qs, vs, p, na, aidx, mode, u, tau, ne, es, a4, fdum)) return k + 1;
         for (i = 0; i < NQ; ++i) {
             double v2 = v[i] + 0.5 * dt * a1[i], v3 = v[i] + 0.5 * dt * a2[i], v4 = v[i] + dt * a3[i];
             q[i] += dt / 6.0 * (v[i] + 2.0 * v2 + 2.0 * v3 + v4);
@@ -103,13 +177,13 @@ int simulate(int steps, double dt, const double *p, const double *q0, const doub
 }
 
 int simulate_batch(int B, int steps, double dt, const double *P, int np_, const double *Q0, const double *QD0, int na,
-                   const int *aidx, const int *mode, const double *vals, const double *tau, int linear, int every,
-                   double *Q, double *QD, double *QDD, double *F) {
+                   const int *aidx, const int *mode, const double *vals, const double *tau, const double *amax,
+                   int ne, const double *es, int linear, int every, double *Q, double *QD, double *QDD, double *F) {
     int b, r;
     long K = steps / every + 1;
     for (b = 0; b < B; ++b) {
         r = simulate(steps, dt, P + (long)b * np_, Q0 + (long)b * NQ, QD0 + (long)b * NQ, na, aidx, mode,
-                     vals + (long)b * (steps + 1) * na, tau, linear, every, Q + (long)b * K * NQ,
+                     vals + (long)b * (steps + 1) * na, tau, amax, ne, es, linear, every, Q + (long)b * K * NQ,
                      QD + (long)b * K * NQ, QDD + (long)b * K * NQ, F + (long)b * K * na);
         if (r) return r;
     }
@@ -187,7 +261,7 @@ def _ptr(a: np.ndarray, ctype):
 
 def simulate_c(cm: CompiledModel, params: list, q0: np.ndarray, qd0: np.ndarray, dt: float, steps: int,
                axes: list[str], modes: list[str], values: np.ndarray, taus: list[float], linear: bool,
-               every: int = 1):
+               every: int = 1, end_stops=(), max_accelerations: list[float] | None = None):
     """values (steps+1, ..., na). Returns Q, QD, QDD (K, ..., n) and F (K, ..., na) at every ``every``-th step
     boundary (K = steps // every + 1; ``every`` must divide ``steps``), or None."""
     lib = _library(cm)
@@ -205,6 +279,11 @@ def simulate_c(cm: CompiledModel, params: list, q0: np.ndarray, qd0: np.ndarray,
     aidx = np.array([cm.spec.actuated[a] for a in axes], dtype=np.intc)
     mode = np.array([_MODES[m] for m in modes], dtype=np.intc)
     tau = np.array(taus, float)
+    amax = np.array(max_accelerations if max_accelerations is not None else [0.0] * na, float)
+    es = np.array([[e.index, e.position_min, e.position_max, e.stiffness, e.damping, e.max_force]
+                   for e in end_stops], float).reshape(-1)
+    if es.size == 0:
+        es = np.zeros(6)
     if every < 1 or steps % every:
         raise ValueError("every must divide steps")
     K = steps // every + 1
@@ -216,7 +295,8 @@ def simulate_c(cm: CompiledModel, params: list, q0: np.ndarray, qd0: np.ndarray,
     def run(b0: int, b1: int) -> int:  # scenarios [b0, b1): contiguous slices along the batch axis
         return lib.simulate_batch(ip(b1 - b0), ip(steps), dp(dt), _ptr(P[b0:b1], dp), ip(P.shape[1]),
                                   _ptr(Q0[b0:b1], dp), _ptr(QD0[b0:b1], dp), ip(na), _ptr(aidx, ctypes.c_int),
-                                  _ptr(mode, ctypes.c_int), _ptr(V[b0:b1], dp), _ptr(tau, dp), ip(int(linear)),
+                                  _ptr(mode, ctypes.c_int), _ptr(V[b0:b1], dp), _ptr(tau, dp), _ptr(amax, dp),
+                                  ip(len(end_stops)), _ptr(es, dp), ip(int(linear)),
                                   ip(every), _ptr(Q[b0:b1], dp), _ptr(QD[b0:b1], dp), _ptr(QDD[b0:b1], dp),
                                   _ptr(F[b0:b1], dp))
 
@@ -232,3 +312,47 @@ def simulate_c(cm: CompiledModel, params: list, q0: np.ndarray, qd0: np.ndarray,
         raise FloatingPointError(f"singular mass matrix in the compiled {cm.spec.name} model at step {r - 1}")
     shape = lambda X, m: np.moveaxis(X, 1, 0).reshape((K,) + batch + (m,))  # noqa: E731
     return shape(Q, n), shape(QD, n), shape(QDD, n), shape(F, na)
+
+
+class ScalarStepper:
+    """Low-overhead compiled stepping of ONE scenario (the sim node's plant): preallocated buffers, state updated
+    in place by the C ``advance`` (the same RK4 step, end stops and sampled drives as :func:`simulate_c`).
+
+    ``advance(q, qd, steps, dt, modes, values, taus, amax)`` -> (q, qd, qdd, forces) with the inputs held; the
+    axes (fixed at construction) are the input axes followed by the model's locked axes."""
+
+    def __init__(self, cm: CompiledModel, params: list, axes: list[str], end_stops=()) -> None:
+        lib = _library(cm)
+        if lib is None or len(axes) > 8 or any(np.ndim(p) for p in params):
+            raise RuntimeError("the compiled backend is not available for this model")
+        self.lib, self.cm, self.axes = lib, cm, list(axes)
+        n, na = cm.n, len(axes)
+        dp, ip = ctypes.c_double, ctypes.c_int
+        self._p = np.array([float(p) for p in params])
+        self.q, self.qd, self.qdd = np.zeros(n), np.zeros(n), np.zeros(n)
+        self.force = np.zeros(max(na, 1))
+        self.aidx = np.array([cm.spec.actuated[a] for a in axes] or [0], dtype=np.intc)
+        self.mode = np.zeros(max(na, 1), dtype=np.intc)
+        self.u, self.tau, self.amax = np.zeros(max(na, 1)), np.zeros(max(na, 1)), np.zeros(max(na, 1))
+        es = np.array([[e.index, e.position_min, e.position_max, e.stiffness, e.damping, e.max_force]
+                       for e in end_stops], float).reshape(-1)
+        self._es = es if es.size else np.zeros(6)
+        self._ne, self._na = len(end_stops), na
+        lib.advance.restype = ctypes.c_int
+        lib.advance.argtypes = [ip, dp] + [ctypes.c_void_p] * 3 + [ip] + [ctypes.c_void_p] * 5 + [ip] \
+            + [ctypes.c_void_p] * 3
+        self._ptrs = [a.ctypes.data for a in (self._p, self.q, self.qd)], \
+            [a.ctypes.data for a in (self.aidx, self.mode, self.u, self.tau, self.amax)], \
+            [self._es.ctypes.data, self.qdd.ctypes.data, self.force.ctypes.data]
+
+    def advance(self, q: np.ndarray, qd: np.ndarray, steps: int, dt: float, modes: list[str], values: list[float],
+                taus: list[float], amax: list[float]):
+        self.q[:], self.qd[:] = q, qd
+        for i, (m, v, t, a) in enumerate(zip(modes, values, taus, amax)):
+            self.mode[i], self.u[i], self.tau[i], self.amax[i] = _MODES[m], v, t, a
+        p0, p1, p2 = self._ptrs
+        r = self.lib.advance(int(steps), float(dt), *p0, self._na, *p1, self._ne, *p2)
+        if r:
+            raise FloatingPointError(f"singular mass matrix in the compiled {self.cm.spec.name} model")
+        return self.q.copy(), self.qd.copy(), self.qdd.copy(), {a: float(self.force[i]) for i, a in
+                                                                 enumerate(self.axes)}

@@ -118,6 +118,8 @@ def _lambdify(args: Sequence[sp.Symbol], exprs: Sequence[sp.Expr]) -> Callable[.
 
 def _stack(values: list, shape: tuple[int, ...], batch: tuple[int, ...]) -> np.ndarray:
     """Entries (scalars or arrays of the batch shape) -> array batch + shape."""
+    if not batch:
+        return np.array(values, dtype=float).reshape(shape)
     out = np.empty(batch + (len(values),))
     for i, v in enumerate(values):
         out[..., i] = v
@@ -142,6 +144,10 @@ class CompiledModel:
     def n(self) -> int:
         return len(self.spec.coordinates)
 
+    @functools.cached_property
+    def parameter_names(self) -> tuple[str, ...]:
+        return tuple(str(p) for p in self.spec.parameters)
+
     @staticmethod
     def _args(q: np.ndarray, qd: np.ndarray | None, params: Sequence) -> list:
         a = [q[..., i] for i in range(q.shape[-1])]
@@ -151,6 +157,8 @@ class CompiledModel:
 
     @staticmethod
     def _batch(q: np.ndarray, params: Sequence) -> tuple[int, ...]:
+        if q.ndim == 1 and not any(isinstance(p, np.ndarray) and p.ndim for p in params):
+            return ()
         return np.broadcast_shapes(q.shape[:-1], *(np.shape(p) for p in params))
 
     def mass_matrix(self, q: np.ndarray, params: Sequence) -> np.ndarray:

@@ -30,6 +30,7 @@ import numpy as np
 from crane_description.model import Axis
 
 from .numeric_model import ACCELERATION, FORCE, AxisInput  # the plant's input type: AxisInput(mode, value)
+from .stepper import DriveCommand
 
 @dataclass(frozen=True)
 class AxisState:
@@ -111,11 +112,17 @@ class VelocityDrive:
         v = max(-self.max_velocity, min(self.max_velocity, float(command)))
         return self.quantizer(v) if self.quantizer is not None else v
 
-    def update(self, command: float, state: AxisState, dt: float) -> AxisInput:
+    def command(self, command: float, dt: float) -> DriveCommand:
+        """The drive as a step input sampled at each physics step start (:class:`crane_sim.stepper.DriveCommand`):
+        the compiled backend runs it without a Python call per step."""
         if not dt > 0.0:
             raise ValueError(f"dt must be > 0 s, got {dt}")
-        err = self.reference(command) - state.velocity
-        acc = err / (self.time_constant if self.time_constant > 0.0 else dt)
+        return DriveCommand(self.reference(command), self.time_constant if self.time_constant > 0.0 else dt,
+                            self.max_acceleration)
+
+    def update(self, command: float, state: AxisState, dt: float) -> AxisInput:
+        d = self.command(command, dt)
+        acc = (d.value - state.velocity) / d.time_constant
         return AxisInput(ACCELERATION, max(-self.max_acceleration, min(self.max_acceleration, acc)))
 
 

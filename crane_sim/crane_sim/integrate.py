@@ -8,11 +8,15 @@ by linear interpolation between samples (``interpolation="linear"``, exact for p
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable, Mapping
+from typing import Callable, Mapping, Sequence
 
 import numpy as np
 
-from .numeric_model import AxisInput, CraneModel, Inputs
+from .end_stops import EndStop
+from .numeric_model import AxisInput, CraneModel
+from .stepper import DriveCommand, StepInput, VelocityCommand, physics_step, rk4_step  # noqa: F401 (rk4_step re-export)
+
+MODES = ("force", "acceleration", "velocity", "drive")
 
 
 
@@ -28,34 +32,22 @@ class Trajectory:
     axis_forces: dict[str, np.ndarray]
 
 
-Deriv = Callable[[float, np.ndarray, np.ndarray], np.ndarray]
-
-
-def rk4_step(f: Deriv, t: float, q: np.ndarray, qd: np.ndarray, dt: float,
-             a1: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """One RK4 step of q'' = f(t, q, q'); ``a1`` reuses an already computed first-stage acceleration."""
-    if a1 is None:
-        a1 = f(t, q, qd)
-    q2, v2 = q + 0.5 * dt * qd, qd + 0.5 * dt * a1
-    a2 = f(t + 0.5 * dt, q2, v2)
-    q3, v3 = q + 0.5 * dt * v2, qd + 0.5 * dt * a2
-    a3 = f(t + 0.5 * dt, q3, v3)
-    q4, v4 = q + dt * v3, qd + dt * a3
-    a4 = f(t + dt, q4, v4)
-    return (q + dt / 6.0 * (qd + 2.0 * v2 + 2.0 * v3 + v4),
-            qd + dt / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4))
-
-
 def simulate(model: CraneModel, q0: np.ndarray, qd0: np.ndarray, dt: float, steps: int,
              modes: Mapping[str, str], values: Mapping[str, np.ndarray], *, interpolation: str = "linear",
              generalized: Callable[[float, np.ndarray, np.ndarray], np.ndarray] | None = None,
              time_constants: Mapping[str, float] | None = None, backend: str = "auto",
-             record_every: int = 1) -> "Trajectory":
-    """Integrate ``steps`` RK4 steps of ``dt``.
+             record_every: int = 1, end_stops: Sequence[EndStop] = (),
+             max_accelerations: Mapping[str, float] | None = None) -> "Trajectory":
+    """Integrate ``steps`` RK4 steps of ``dt`` (each one :func:`crane_sim.stepper.physics_step`, or the same step
+    in the compiled backend).
 
-    modes: axis -> "force" | "acceleration" | "velocity"; a "velocity" axis follows its commanded velocity through
-    a first-order lag, prescribed acceleration (v_cmd - v)/tau with tau = time_constants[axis] > 0. values: axis -> samples at the step boundaries, shape
-    (steps + 1,) + batch. Returns a :class:`Trajectory` sampled at the step boundaries.
+    modes: axis -> "force" | "acceleration" | "velocity" | "drive". A "velocity" axis follows its commanded
+    velocity through a continuous first-order lag, prescribed acceleration (v_cmd - v)/tau at every RK4 stage,
+    tau = time_constants[axis] > 0; a "drive" axis is a digital velocity drive
+    (:class:`crane_sim.stepper.DriveCommand`): sat((v_ref - v)/tau) with max_accelerations[axis], sampled at
+    each step start and held (tau = time_constants[axis] > 0; the ideal drive passes dt). values: axis -> samples
+    at the step boundaries, shape (steps + 1,) + batch. end_stops: rail buffers (:mod:`crane_sim.end_stops`).
+    Returns a :class:`Trajectory` sampled at the step boundaries.
     backend: "auto" (compiled C when available and no ``generalized`` callback), "c" or "numpy".
     record_every: keep every n-th step boundary only (must divide ``steps``).
     """
@@ -64,9 +56,18 @@ def simulate(model: CraneModel, q0: np.ndarray, qd0: np.ndarray, dt: float, step
     vals = {a: np.asarray(v, float) for a, v in values.items()}
     if record_every < 1 or steps % record_every:
         raise ValueError(f"record_every={record_every} must divide steps={steps}")
+    taus = dict(time_constants or {})
+    amax = dict(max_accelerations or {})
+    for a, m in modes.items():
+        if m not in MODES:
+            raise ValueError(f"mode of '{a}' must be one of {', '.join(MODES)}, got {m!r}")
+        if m in ("velocity", "drive") and not taus.get(a, 0.0) > 0.0:
+            raise ValueError(f"{m} mode on '{a}' needs a time constant > 0 (an ideal drive: use acceleration)")
+        if m == "drive" and not amax.get(a, 0.0) > 0.0:
+            raise ValueError(f"drive mode on '{a}' needs max_accelerations['{a}'] > 0")
     if generalized is None and backend != "numpy":
-        fast = _simulate_compiled(model, q0, qd0, dt, steps, modes, vals, interpolation, time_constants,
-                                  record_every)
+        fast = _simulate_compiled(model, q0, qd0, dt, steps, modes, vals, interpolation, taus, record_every,
+                                  end_stops, amax)
         if fast is not None:
             return fast
         if backend == "c":
@@ -77,31 +78,21 @@ def simulate(model: CraneModel, q0: np.ndarray, qd0: np.ndarray, dt: float, step
     QD = np.empty_like(Q)
     QDD = np.empty_like(Q)
     forces: dict[str, list] = {}
-    state = {"k": 0}
 
-    taus = dict(time_constants or {})
-    for a, m in modes.items():
-        if m == "velocity" and not taus.get(a, 0.0) > 0.0:
-            raise ValueError(f"velocity mode on '{a}' needs a time constant > 0 (an ideal drive: use acceleration)")
-    idx = {a: model.axis_index(a) for a in vals}
+    def command(a: str, x) -> StepInput:
+        if modes[a] == "velocity":
+            return VelocityCommand(x, taus[a])
+        if modes[a] == "drive":
+            return DriveCommand(x, taus[a], amax[a])
+        return AxisInput(modes[a], x)
 
-    def inputs_at(k: int, frac: float, vv: np.ndarray) -> Inputs:
-        out = {}
-        for a, v in vals.items():
-            x = v[k] if (frac == 0.0 or interpolation == "zoh") else (1.0 - frac) * v[k] + frac * v[min(k + 1, steps)]
-            if modes[a] == "velocity":
-                out[a] = AxisInput("acceleration", (x - vv[..., idx[a]]) / taus[a])
-            else:
-                out[a] = AxisInput(modes[a], x)
-        return out
-
-    def f(t: float, qq: np.ndarray, vv: np.ndarray) -> np.ndarray:
-        frac = (t - state["t0"]) / dt
-        gen = generalized(t, qq, vv) if generalized is not None else None
-        return model.solve(qq, vv, inputs_at(state["k"], frac, vv), gen).qdd
+    def inputs_at(k: int) -> dict[str, StepInput]:
+        return {a: command(a, v[min(k, steps)]) for a, v in vals.items()}
 
     for k in range(steps + 1):
-        sol = model.solve(q, qd, inputs_at(k, 0.0, qd), generalized(k * dt, q, qd) if generalized else None)
+        end = inputs_at(k + 1) if interpolation == "linear" else None
+        q1, qd1, sol = physics_step(model, k * dt, q, qd, dt, inputs_at(k), inputs_end=end,
+                                    generalized=generalized, end_stops=end_stops)
         if k % record_every == 0:
             r = k // record_every
             Q[r], QD[r], QDD[r] = q, qd, sol.qdd
@@ -109,14 +100,13 @@ def simulate(model: CraneModel, q0: np.ndarray, qd0: np.ndarray, dt: float, step
                 forces.setdefault(a, []).append(np.asarray(F))
         if k == steps:
             break
-        state["k"], state["t0"] = k, k * dt
-        q, qd = rk4_step(f, k * dt, q, qd, dt, sol.qdd)
+        q, qd = q1, qd1
     t = np.arange(K) * dt * record_every
     return Trajectory(t, Q, QD, QDD, {a: np.stack(v) for a, v in forces.items()})
 
 
 def _simulate_compiled(model: CraneModel, q0, qd0, dt, steps, modes, vals, interpolation, time_constants,
-                       record_every: int = 1):
+                       record_every: int = 1, end_stops: Sequence[EndStop] = (), max_accelerations=None):
     from . import cbackend
 
     if not cbackend.available(model.compiled):
@@ -128,8 +118,9 @@ def _simulate_compiled(model: CraneModel, q0, qd0, dt, steps, modes, vals, inter
             for a in axes]
     values = np.stack(cols, axis=-1) if cols else np.zeros((steps + 1, 0))
     taus = [float((time_constants or {}).get(a, 0.0)) for a in axes]
+    amax = [float((max_accelerations or {}).get(a, 0.0)) for a in axes]
     out = cbackend.simulate_c(model.compiled, model.pvec, np.asarray(q0, float), np.asarray(qd0, float), dt, steps,
-                              axes, mds, values, taus, interpolation == "linear", record_every)
+                              axes, mds, values, taus, interpolation == "linear", record_every, end_stops, amax)
     if out is None:
         return None
     Q, QD, QDD, F = out

@@ -49,5 +49,14 @@ class HookKinematics:
         (hook frame, m), e.g. an IMU mounted off the hook point: p + R r, v + ω×Rr, a + α×Rr + ω×(ω×Rr)."""
         r = self.R_world_hook @ np.asarray(offset_hook, dtype=float)
         w, al = self.angular_velocity, self.angular_acceleration
-        return (self.position + r, self.velocity + np.cross(w, r),
-                self.acceleration + np.cross(al, r) + np.cross(w, np.cross(w, r)))
+        return (self.position + r, self.velocity + cross(w, r),
+                self.acceleration + cross(al, r) + cross(w, cross(w, r)))
+
+
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a × b for 3-vectors (…, 3); the single-vector case without np.cross's axis handling (~10x faster)."""
+    if a.ndim == 1 and b.ndim == 1:
+        a0, a1, a2 = a
+        b0, b1, b2 = b
+        return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
+    return np.cross(a, b)

@@ -87,9 +87,14 @@ class CraneModel:
         except KeyError:
             raise KeyError(f"model '{self.name}' has no axis '{axis}' (has: {', '.join(self.axes)})") from None
 
+    def __post_init__(self) -> None:
+        names = self.compiled.parameter_names
+        object.__setattr__(self, "_pvec", [self.params[n] for n in names])
+
     @property
     def pvec(self) -> list:
-        return [self.params[str(s)] for s in self.compiled.spec.parameters]
+        """Parameter values in the order of the model's parameter symbols (computed once per instance)."""
+        return self._pvec
 
     def with_params(self, **values) -> "CraneModel":
         unknown = set(values) - set(self.params)

@@ -1,30 +1,29 @@
-"""Plant stepper: a model + fixed-step RK4 integrator (default 1 ms), state get/set and per-step hooks.
+"""Stateful plant: a model, its state, per-step hooks, friction and rail end stops, stepped in physics steps.
 
 ``step(dt_control, inputs)`` holds the axis inputs over the control period and integrates it in inner physics
 steps. Per inner step, in this order:
 
-1. input hooks ``f(t, plant, inputs) -> inputs`` (e.g. a drive model turning a velocity command into a force or
-   an acceleration),
-2. stick–slip friction (:class:`crane_sim.friction.StickSlipFriction`, its documented protocol): for every force
-   axis with friction the plant computes the holding force (axis force that gives zero acceleration), calls
-   ``friction.update(velocity, applied_force, hold_force)`` and either holds the axis (acceleration 0, velocity
-   0) or adds the friction force,
-3. force hooks ``g(t, plant) -> generalized force (n,)`` (disturbances; use :meth:`Plant.payload_force` to map
+1. input hooks ``f(t, plant, inputs) -> inputs`` (e.g. a stateful drive model turning a velocity command into a
+   force),
+2. force hooks ``g(t, plant) -> generalized force (n,)`` (disturbances; use :meth:`Plant.payload_force` to map
    a world force on the payload),
 
-then one RK4 step with everything held. Without hooks and friction the whole control period runs in one call
-of the compiled backend (:mod:`crane_sim.cbackend`) when available.
+then one :func:`crane_sim.stepper.physics_step` (friction protocol, end stops, RK4) with everything held.
+Without hooks, and with friction only on axes that are not force-driven this period, the whole control period
+runs in one call of the compiled backend (:mod:`crane_sim.cbackend`; the same step in C, end stops and sampled
+velocity drives included) when available.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable, Mapping
+from typing import Callable, Mapping, Sequence
 
 import numpy as np
 
-from .integrate import rk4_step, simulate
+from .end_stops import EndStop
 from .kinematics import HookKinematics
 from .numeric_model import ACCELERATION, FORCE, AxisInput, CraneModel, Inputs, Solution
+from .stepper import DriveCommand, VelocityCommand, accelerations, normalize, physics_step, resolve
 
 InputHook = Callable[[float, "Plant", dict], dict]
 ForceHook = Callable[[float, "Plant"], "np.ndarray | None"]
@@ -37,17 +36,13 @@ class PlantState:
     qd: np.ndarray
 
 
-def _normalize(inputs: Inputs | None) -> dict[str, AxisInput]:
-    return {a: (v if isinstance(v, AxisInput) else AxisInput(FORCE, float(v))) for a, v in (inputs or {}).items()}
-
-
 class Plant:
     """Stateful simulated crane. ``default_inputs`` apply to axes without a command (default: hoist braked)."""
 
     def __init__(self, model: CraneModel, *, physics_dt: float = 1e-3, t0: float = 0.0,
                  rope_length: float | None = None, friction: Mapping[str, object] | None = None,
                  input_hooks: list[InputHook] | None = None, force_hooks: list[ForceHook] | None = None,
-                 default_inputs: Inputs | None = None) -> None:
+                 default_inputs: Inputs | None = None, end_stops: Sequence[EndStop] = ()) -> None:
         if not physics_dt > 0:
             raise ValueError("physics_dt must be > 0 s")
         self.model = model
@@ -59,10 +54,13 @@ class Plant:
         self.force_hooks = list(force_hooks or [])
         if default_inputs is None:
             default_inputs = {"hoist": AxisInput(ACCELERATION, 0.0)} if "hoist" in model.axes else {}
-        self.default_inputs = _normalize(default_inputs)
+        self.default_inputs = normalize(default_inputs)
+        self.end_stops = tuple(end_stops)
+        self._fast_key, self._fast = None, None  # compiled single-scenario stepper (cbackend.ScalarStepper)
+        self._solution_current = False
         self.t = float(t0)
         self.q, self.qd = model.rest_state(rope_length)
-        self.last_solution: Solution = model.solve(self.q, self.qd, self.default_inputs)
+        self.last_solution: Solution = self.solve()
 
     # ---- state -------------------------------------------------------------------------------------------
     def get_state(self) -> PlantState:
@@ -85,7 +83,8 @@ class Plant:
                                f"({', '.join(self.model.coordinate_names)}, each also with _rate)")
         if t is not None:
             self.t = float(t)
-        self.last_solution = self.model.solve(self.q, self.qd, self.default_inputs)
+        self.last_solution = self.solve()
+        self._solution_current = False
 
     def crane_state(self) -> dict[str, float]:
         return {k: float(v) for k, v in self.model.crane_state(self.q, self.qd).items()}
@@ -113,65 +112,88 @@ class Plant:
         return k
 
     def step(self, dt_control: float, inputs: Inputs | None = None) -> None:
-        """Advance by ``dt_control`` (a multiple of physics_dt) holding ``inputs`` (axis -> force or AxisInput)."""
+        """Advance by ``dt_control`` (a multiple of physics_dt) holding ``inputs`` (axis -> force, AxisInput,
+        or a :class:`crane_sim.stepper.DriveCommand` / :class:`~crane_sim.stepper.VelocityCommand`)."""
         k = self.substeps(dt_control)
-        given = {**self.default_inputs, **_normalize(inputs)}
-        if not (self.input_hooks or self.force_hooks or self.friction) and self._step_compiled(k, given):
+        given = {**self.default_inputs, **normalize(inputs)}
+        frictionless = not any(a not in given or (isinstance(given[a], AxisInput) and given[a].mode == FORCE)
+                               for a in self.friction)  # friction acts on force-driven axes only
+        if not (self.input_hooks or self.force_hooks) and frictionless and self._step_compiled(k, given):
             return
         for _ in range(k):
             self._substep(given)
 
-    def _step_compiled(self, k: int, given: dict[str, AxisInput]) -> bool:
-        modes = {a: v.mode for a, v in given.items()}
-        vals = {a: np.full(k + 1, float(v.value)) for a, v in given.items()}
-        try:
-            traj = simulate(self.model, self.q, self.qd, self.physics_dt, k, modes, vals, interpolation="zoh",
-                            backend="auto")
-        except RuntimeError:
+    def _step_compiled(self, k: int, given: dict) -> bool:
+        """The whole period in one call of the compiled backend (False when it is not available)."""
+        from . import cbackend
+
+        axes = list(given) + [a for a in self.model.locked_axes if a not in given]
+        key = (id(self.model), tuple(axes))
+        if self._fast_key != key:
+            self._fast_key = key
+            try:
+                self._fast = cbackend.ScalarStepper(self.model.compiled, self.model.pvec, axes, self.end_stops)
+            except RuntimeError:
+                self._fast = None
+        if self._fast is None:
             return False
-        self.q, self.qd = traj.q[-1].copy(), traj.qd[-1].copy()
+        modes, vals, taus, amax = [], [], [], []
+        for a in axes:
+            v = given.get(a, AxisInput(ACCELERATION, 0.0))
+            if isinstance(v, DriveCommand):
+                modes.append("drive"), taus.append(v.time_constant), amax.append(v.max_acceleration)
+            elif isinstance(v, VelocityCommand):
+                modes.append("velocity"), taus.append(v.time_constant), amax.append(0.0)
+            else:
+                modes.append(v.mode), taus.append(0.0), amax.append(0.0)
+            vals.append(float(v.value))
+        self.q, self.qd, qdd, forces = self._fast.advance(self.q, self.qd, k, self.physics_dt, modes, vals, taus,
+                                                          amax)
         self.t += k * self.physics_dt
-        # accelerations/forces of the held inputs at the new state (for hook kinematics and axis forces)
-        self.last_solution = self.model.solve(self.q, self.qd, given)
+        # the solution at the new state with the held inputs (hook kinematics, axis forces)
+        self.last_solution = Solution(qdd, {a: forces[a] for a in given})
+        self._solution_current = True
         return True
 
-    def _substep(self, given: dict[str, AxisInput]) -> None:
+    def current_solution(self) -> Solution | None:
+        """The last solution if it belongs to the current state (after a compiled period), else None."""
+        return self.last_solution if self._solution_current else None
+
+    def solve(self, inputs: Inputs | None = None, generalized=None) -> Solution:
+        """Accelerations and axis forces at the current state for ``inputs`` (default inputs filled in),
+        end stops included (:func:`crane_sim.stepper.accelerations`)."""
+        given = {**self.default_inputs, **normalize(inputs)}
+        return accelerations(self.model, self.q, self.qd, resolve(self.model, given, self.qd), generalized,
+                             self.end_stops)
+
+    def in_contact(self) -> tuple[str, ...]:
+        """Axes whose position is beyond a travel limit (pressing a buffer)."""
+        return tuple(e.axis for e in self.end_stops if bool(e.in_contact(self.q[e.index])))
+
+    def _substep(self, given: dict) -> None:
         inputs = dict(given)
         for hook in self.input_hooks:
-            inputs = _normalize(hook(self.t, self, inputs))
+            inputs = normalize(hook(self.t, self, inputs))
         gen = None
         for hook in self.force_hooks:
             f = hook(self.t, self)
             if f is not None:
                 gen = f if gen is None else gen + f
-        for axis, fr in self.friction.items():
-            inp = inputs.get(axis, AxisInput(FORCE, 0.0))
-            if inp.mode != FORCE:
-                continue  # a kinematically driven axis: the drive absorbs friction
-            i = self.model.axis_index(axis)
-            # holding force: the total axis force that gives zero acceleration (applied force not included)
-            trial = {**inputs, axis: AxisInput(ACCELERATION, 0.0)}
-            hold = float(self.model.solve(self.q, self.qd, trial, gen).axis_forces[axis])
-            applied = float(inp.value)
-            out = fr.update(float(self.qd[i]), applied, hold)
-            if out.stuck:
-                self.qd[i] = 0.0
-                inputs[axis] = AxisInput(ACCELERATION, 0.0)
-            else:
-                inputs[axis] = AxisInput(FORCE, applied + float(out.force))
-        sol = self.model.solve(self.q, self.qd, inputs, gen)
-        self.last_solution = sol
-        f = lambda t, q, qd: self.model.solve(q, qd, inputs, gen).qdd  # noqa: E731
-        self.q, self.qd = rk4_step(f, self.t, self.q, self.qd, self.physics_dt, sol.qdd)
+        self._solution_current = False
+        self.q, self.qd, self.last_solution = physics_step(self.model, self.t, self.q, self.qd, self.physics_dt,
+                                                           inputs, generalized=gen, end_stops=self.end_stops,
+                                                           friction=self.friction)
         self.t += self.physics_dt
 
 
 def make_plant(crane, model: str = "planar", *, physics_dt: float = 1e-3, with_friction: bool = True,
-               **model_options) -> Plant:
+               with_end_stops: bool = True, **model_options) -> Plant:
     """A Plant for ``crane`` (name or Crane) with stick–slip friction on every axis that declares Coulomb or
-    stiction friction (the viscous part stays in the model's Rayleigh dissipation, so it is not counted twice)."""
+    stiction friction (the viscous part stays in the model's Rayleigh dissipation, so it is not counted twice)
+    and rail buffers at the travel limits of every axis (:func:`crane_sim.end_stops.end_stops_for`)."""
     from crane_description import Crane, load
 
+    from .end_stops import end_stops_for
     from .friction import FrictionParams, StickSlipFriction
     from .registry import make_model
 
@@ -183,4 +205,6 @@ def make_plant(crane, model: str = "planar", *, physics_dt: float = 1e-3, with_f
         for ax in c.axes:
             if ax.name in m.axes and (ax.friction.coulomb > 0 or ax.friction.stiction > 0):
                 fr[ax.name] = StickSlipFriction(FrictionParams(0.0, ax.friction.coulomb, ax.friction.stiction))
-    return Plant(m, physics_dt=physics_dt, friction=fr, rope_length=model_options.get("rope_length"))
+    stops = end_stops_for(c, m) if with_end_stops else ()
+    return Plant(m, physics_dt=physics_dt, friction=fr, rope_length=model_options.get("rope_length"),
+                 end_stops=stops)

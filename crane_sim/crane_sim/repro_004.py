@@ -32,10 +32,10 @@ from scipy import signal
 from crane_description.physics import force_input_frequency, length_factor_residual
 
 from .drives import SpeedQuantizer
-from .friction import FrictionParams, StickSlipFriction, friction_axis_force
-from .integrate import rk4_step
+from .friction import FrictionParams, StickSlipFriction
 from .numeric_model import FORCE, AxisInput
 from .registry import make_model
+from .stepper import physics_step
 
 CRANE = "ornl_overhead"
 ZETA = 0.5  #: 004 eq. (18) damping ratio
@@ -91,16 +91,11 @@ def simulate(coulomb: Sequence[float] | float = 0.0, stiction: Sequence[float] |
     q, qd = np.zeros(co.shape + (model.n,)), np.zeros(co.shape + (model.n,))
     sway = np.empty((n + 1,) + co.shape)
     sway[0] = q[..., model.index("sway_x")]
-    for k in range(n):
-        f_fric, stuck = friction_axis_force(model, q, qd, "trolley", cmd[k], fric)
-
-        def accel(t: float, qq: np.ndarray, vv: np.ndarray, k: int = k, f_fric: np.ndarray = f_fric,
-                  stuck: np.ndarray = stuck) -> np.ndarray:
-            frac = (t - k * dt) / dt if linear else 0.0  # continuous commands: linear between samples
-            u = np.where(stuck, cmd[k], (1.0 - frac) * cmd[k] + frac * cmd[k + 1])  # stuck: holding force
-            return model.solve(qq, vv, {"trolley": AxisInput(FORCE, u + f_fric)}).qdd
-
-        q, qd = rk4_step(accel, k * dt, q, qd, dt)
+    friction = {"trolley": fric}
+    for k in range(n):  # continuous commands: linear between samples; stuck scenarios hold their holding force
+        end = {"trolley": AxisInput(FORCE, cmd[k + 1])} if linear else None
+        q, qd, _ = physics_step(model, k * dt, q, qd, dt, {"trolley": AxisInput(FORCE, cmd[k])}, inputs_end=end,
+                                friction=friction)
         sway[k + 1] = q[..., model.index("sway_x")]
     return np.arange(n + 1) * dt, sway, theta_ss
 

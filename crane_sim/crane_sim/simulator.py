@@ -26,6 +26,7 @@ from .faults import Dropout, FrozenValue, NanBurst
 from .numeric_model import ACCELERATION, FORCE, AxisInput
 from .registry import MODEL_NAMES
 from .plant import Plant, make_plant
+from .stepper import DriveCommand
 from .sensors import Encoder, EncoderReading, HookImu, ImuSample, imu_spec
 
 COMMAND_MODES = ("velocity", "acceleration", "force")
@@ -128,6 +129,7 @@ class StepOutput:
     """What one control step produced: the IMU samples that came out during it (sim-time stamps)."""
 
     imu: tuple[ImuSample, ...] = field(default_factory=tuple)
+    end_stop_hits: tuple[str, ...] = ()  #: axes that started pressing an end stop (buffer) during the step
 
 
 class CraneSimulator:
@@ -169,6 +171,8 @@ class CraneSimulator:
                                     [FrozenValue(*cfg.encoder_freeze)] if cfg.encoder_freeze else [])
                          for a in self.axes}
         self._pending_imu: list[ImuSample] = []
+        self.end_stop_hits: dict[str, int] = {}  #: axis -> how often it hit a buffer since the reset
+        self._contact: set[str] = set(self.plant.in_contact())
         self.plant.input_hooks = [self._drive_hook]
         self._pretorque()
         self.wind = None
@@ -236,7 +240,7 @@ class CraneSimulator:
         i = self.plant.model.axis_index(axis)
         return AxisState(float(self.plant.q[i]), float(self.plant.qd[i]))
 
-    def _input_for(self, axis: str, dt: float) -> AxisInput:
+    def _input_for(self, axis: str, dt: float) -> AxisInput | DriveCommand:
         lim = self.crane.axis(axis).limits
         v = self.command_values[axis]
         if self.command_mode == "force":
@@ -246,6 +250,8 @@ class CraneSimulator:
         drive = self.drives[axis]
         if self.crane.axis(axis).drive.kind == "force":
             drive = self._ideal[axis]
+        if isinstance(drive, VelocityDrive):
+            return drive.command(v, dt)  # sampled each physics step (also on the compiled path)
         return drive.update(v, self._axis_state(axis), dt)
 
     def _inputs_now(self) -> dict[str, AxisInput]:
@@ -257,10 +263,14 @@ class CraneSimulator:
         self._sample_imu(out)
         return out
 
-    def _sample_imu(self, inputs: dict[str, AxisInput]) -> None:
+    def _sample_imu(self, inputs: dict[str, AxisInput], current: bool = False) -> None:
+        """A sample when one is due; ``current``: the plant's last solution is that of ``inputs`` at this state
+        (after a compiled period), so it is reused instead of solving again."""
         if self.plant.t + 1e-9 < self.imu.next_sample_time():
             return
-        sol = self.plant.model.solve(self.plant.q, self.plant.qd, {**self.plant.default_inputs, **inputs})
+        sol = self.plant.current_solution() if current else None
+        if sol is None:
+            sol = self.plant.solve(inputs)
         kin = self.plant.model.hook_kinematics(self.plant.q, self.plant.qd, sol.qdd)
         sample = self.imu.update(self.plant.t, kin)
         if sample is not None:
@@ -274,20 +284,37 @@ class CraneSimulator:
 
     def step(self) -> StepOutput:
         """Advance one control period holding the command; returns the IMU samples output during it
-        (the samples at the new state's time included)."""
-        if self.command_mode in ("force", "acceleration") and not (self.plant.force_hooks or self.plant.friction):
+        (the samples at the new state's time included) and the axes that newly hit an end stop."""
+        constant = self._stateless_inputs() and not self.plant.force_hooks
+        if constant:
             self._step_constant_inputs()
         else:
-            self.plant.step(self.config.control_period, {})  # drives update every physics step (input hook)
+            self.plant.step(self.config.control_period, {})  # stateful drives update every physics step (hook)
         self.k += 1
         self.plant.t = self.t  # no drift from summing physics_dt
-        self._sample_imu(self._inputs_now())
+        self._sample_imu(self._inputs_now(), current=constant)
         out, self._pending_imu = tuple(self._pending_imu), []
-        return StepOutput(imu=out)
+        return StepOutput(imu=out, end_stop_hits=self._check_end_stops())
+
+    def _stateless_inputs(self) -> bool:
+        """True when every axis input is constant over the period or a sampled velocity drive (not the
+        induction-motor model, whose electrical state is stepped in Python)."""
+        if self.command_mode != "velocity":
+            return True
+        return all(self.crane.axis(a).drive.kind != "induction_motor" for a in self.axes)
+
+    def _check_end_stops(self) -> tuple[str, ...]:
+        now = set(self.plant.in_contact())
+        new = tuple(sorted(now - self._contact))
+        self._contact = now
+        for a in new:
+            self.end_stop_hits[a] = self.end_stop_hits.get(a, 0) + 1
+        return new
 
     def _step_constant_inputs(self) -> None:
-        """Force/acceleration commands are constant over the period: integrate in chunks between IMU sample
-        instants without per-step Python callbacks (the plant's compiled path), sampling the IMU at each."""
+        """Commands held over the period (forces, accelerations, sampled velocity drives): integrate in chunks
+        between IMU sample instants without per-step Python callbacks (the plant's compiled path when friction
+        does not act), sampling the IMU at each."""
         inputs = self._inputs_now()
         dt = self.config.physics_dt
         steps_left = self.steps_per_control
@@ -299,7 +326,7 @@ class CraneSimulator:
                 self.plant.step(n * dt, inputs)
                 steps_left -= n
                 if steps_left:  # the sample at the period's end is taken by step()
-                    self._sample_imu(inputs)
+                    self._sample_imu(inputs, current=True)
         finally:
             self.plant.input_hooks = hooks
 
