@@ -33,11 +33,13 @@ def clamp(value: float, limit: float) -> tuple[float, bool]:
     return value, False
 
 
-def soft_limit_velocity(v: float, x: float, lim: AxisLimits) -> tuple[float, bool]:
-    """Cap the speed toward a rail end so the axis can stop at the soft limit at max deceleration."""
+def soft_limit_velocity(v: float, x: float, lim: AxisLimits, dt: float = 0.0) -> tuple[float, bool]:
+    """Cap the speed toward a rail end so the axis can stop at the soft limit at max deceleration (discrete
+    braking curve for steps of ``dt``: v²/2a + v dt/2 ≤ distance)."""
     a = lim.max_acceleration
-    up = math.sqrt(2.0 * a * max(0.0, lim.soft_max - x))
-    down = -math.sqrt(2.0 * a * max(0.0, x - lim.soft_min))
+    h = 0.5 * a * dt
+    up = math.sqrt(h * h + 2.0 * a * max(0.0, lim.soft_max - x)) - h
+    down = -(math.sqrt(h * h + 2.0 * a * max(0.0, x - lim.soft_min)) - h)
     if v > up:
         return up, True
     if v < down:
@@ -48,13 +50,13 @@ def soft_limit_velocity(v: float, x: float, lim: AxisLimits) -> tuple[float, boo
 def limit_velocity(v: float, v_prev: float, x: float, dt: float, lim: AxisLimits) -> tuple[float, bool]:
     """Velocity command: speed limit, acceleration limit (rate of change), rail soft limits."""
     v, s1 = clamp(v, lim.max_velocity)
+    v, s3 = soft_limit_velocity(v, x, lim, dt)
     dv = lim.max_acceleration * dt
     s2 = False
     if v > v_prev + dv:
         v, s2 = v_prev + dv, True
     elif v < v_prev - dv:
         v, s2 = v_prev - dv, True
-    v, s3 = soft_limit_velocity(v, x, lim)
     return v, s1 or s2 or s3
 
 
