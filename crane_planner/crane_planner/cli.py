@@ -2,14 +2,15 @@
 
 ``plan`` (offline, no ROS graph)::
 
-    ./crane run crane_planner plan --crane hoang_lab --method staircase --distance 4 --stairs 5 \
-        --constraint zvd --json [--csv FILE] [--plot FILE.png]
+    ./crane run crane_planner plan --crane hoang_lab --method staircase --distance 4 --stairs 5 \\
+        --constraint zvd [--json] [--csv FILE] [--plot FILE.png] [--simulate] [--compare]
 
-``plan_move`` (a client of a running planner_node, same options)::
+``plan_move`` (a client of a running planner_node, the same move options and outputs)::
 
-    ./crane run crane_planner plan_move --method zvd --distance 2 --json [--service /crane/plan_move]
+    ./crane run crane_planner plan_move --method zvd --distance 2 [--json] [--csv FILE] [--service /crane/plan_move]
 
-Bad arguments and rejected plans exit 2 with the reason on stderr.
+``--list-methods`` prints the method table (name, when to use, reference). Bad arguments and rejected plans
+exit 2 with the reason on stderr (option names as on the command line).
 """
 from __future__ import annotations
 
@@ -20,11 +21,13 @@ import math
 import sys
 
 from crane_description import CraneConfigError, load
+from crane_description.cliutil import ensure_parent, guard_pipe
 
-from .api import available_methods, plan, with_auto_tolerance
+from .api import plan, with_auto_tolerance
 from .cli_args import add_plan_arguments, plan_to_json, request_from_args
+from .methods import listing, option_users
+from .options import given_options, ignored_options, msg_fields_from_args, rename_error
 from .plan import Plan, PlanningError
-from .request import ignored_options
 
 
 class _Parser(argparse.ArgumentParser):
@@ -34,27 +37,31 @@ class _Parser(argparse.ArgumentParser):
         raise SystemExit(2)
 
 
-def _ignored(args: argparse.Namespace) -> list[str]:
-    return ignored_options(args.method, {"stairs": args.stairs, "constraint": args.constraint,
-                                         "accel_time": args.accel_time, "robust_band": args.robust_band,
-                                         "reduce_velocity_if_infeasible": args.reduce_velocity,
-                                         "vibration_tolerance": args.vibration_tolerance,
-                                         "sway_tolerance": args.sway_tolerance})
-
-
-def _summary(p: Plan) -> str:
+def summary(p: Plan) -> str:
     lines = [f"method {p.method}: duration {p.duration:.4f} s (rigid body {p.rigid_body_time:.4f} s, "
-             f"ratio {p.duration / p.rigid_body_time:.3f})",
-             f"  predicted max sway {math.degrees(p.predicted_max_sway):.4f} deg, residual "
-             f"{math.degrees(p.predicted_residual_sway):.6f} deg at {p.design_frequency:.4f} rad/s "
-             f"(rope {p.rope_length:.3f} m)"]
+             f"ratio {p.duration / p.rigid_body_time:.3f})"]
+    modes = ", ".join(f"{w:.4f}" for w in p.modes) or f"{p.design_frequency:.4f}"
+    who = "hook" if p.predicted_load_residual_sway is not None else "sway"
+    lines.append(f"  linear: {who} max {math.degrees(p.predicted_max_sway):.4f} deg, residual "
+                 f"{math.degrees(p.predicted_residual_sway):.6f} deg at {modes} rad/s (rope {p.rope_length:.3f} m)")
+    if p.predicted_load_residual_sway is not None:
+        lines.append(f"          load max {math.degrees(p.predicted_load_max_sway):.4f} deg, residual "
+                     f"{math.degrees(p.predicted_load_residual_sway):.6f} deg")
+    nl = p.nonlinear
+    if nl:
+        text = (f"  nonlinear ({nl['model']}): {who} max {math.degrees(nl['max_sway']):.4f} deg, residual "
+                f"{math.degrees(nl['residual_sway']):.6f} deg")
+        if "load_residual_sway" in nl:
+            text += (f"; load max {math.degrees(nl['load_max_sway']):.4f} deg, residual "
+                     f"{math.degrees(nl['load_residual_sway']):.6f} deg")
+        lines.append(text)
     lines += [f"  note: {m}" for m in p.messages]
     return "\n".join(lines)
 
 
 def write_csv(p: Plan, path: str) -> None:
     names = list(p.axes)
-    with open(path, "w", newline="") as f:
+    with open(ensure_parent(path), "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["t"] + [f"{n}_{q}" for n in names for q in ("position", "velocity", "acceleration")])
         first = p.axes[names[0]]
@@ -63,75 +70,109 @@ def write_csv(p: Plan, path: str) -> None:
                 p.axes[n].position[i], p.axes[n].velocity[i], p.axes[n].acceleration[i])])
 
 
-def write_plot(p: Plan, path: str, gravity: float) -> None:
-    import matplotlib
+def _title(p: Plan, crane_name: str, args: argparse.Namespace) -> str:
+    move = f"{args.distance:g} m trolley"
+    if args.bridge_distance is not None:
+        move += f", {args.bridge_distance:g} m bridge"
+    if args.hoist_to is not None:
+        move += f", hoist to {args.hoist_to:g} m"
+    return f"{crane_name}: {p.method}, {move} — {p.duration:.3f} s (rigid {p.rigid_body_time:.3f} s)"
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    import numpy as np
 
-    from .pendulum import sway_response
-
-    ax = p.axes.get("trolley") or next(iter(p.axes.values()))
-    fig, axs = plt.subplots(5, 1, figsize=(8, 11), constrained_layout=True)
-    for a, y, label in ((axs[0], ax.position, "position [m]"), (axs[1], ax.velocity, "velocity [m/s]"),
-                        (axs[2], ax.acceleration, "acceleration [m/s²]")):
-        a.plot(ax.t, y)
-        a.set_ylabel(label)
-        a.grid(True)
-    sway = sway_response(ax.t, ax.acceleration, p.design_frequency, gravity)
-    sway = sway[0] if isinstance(sway, tuple) else sway
-    axs[3].plot(ax.t, np.degrees(sway))
-    axs[3].set_ylabel("predicted sway [deg]")
-    axs[3].set_xlabel("t [s]")
-    axs[3].grid(True)
-    if p.residual_vs_ratio is not None:
-        r = np.linspace(0.5, 1.5, 201)
-        axs[4].plot(r, np.degrees(p.residual_vs_ratio(r)))
-    axs[4].set_xlabel("frequency ratio ω/ω_design")
-    axs[4].set_ylabel("residual sway [deg]")
-    axs[4].grid(True)
-    fig.suptitle(f"{p.method}: {p.duration:.3f} s, rope {p.rope_length:.3f} m")
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
+def _fail(prog: str, exc: Exception) -> int:
+    print(f"{prog}: {rename_error(str(exc), 'cli')}", file=sys.stderr)
+    return 2
 
 
 def plan_main(argv: list[str] | None = None) -> int:
     parser = _Parser(prog="plan", description="Plan a swing-free move offline (no ROS graph needed).")
     add_plan_arguments(parser)
     parser.add_argument("--csv", metavar="FILE", help="write the sampled trajectory as CSV")
-    parser.add_argument("--plot", metavar="FILE.png", help="plot x, v, a, predicted sway and residual vs ratio")
+    parser.add_argument("--plot", metavar="FILE.png",
+                        help="plot every axis, the rope length and the sway on the nonlinear model over the move and "
+                             "three periods after it, with the unshaped trapezoid (data also in FILE.png.json)")
+    parser.add_argument("--simulate", action="store_true",
+                        help="print the sway simulated on crane_sim's plant next to the prediction")
+    parser.add_argument("--compare", action="store_true",
+                        help="print every method on this move: time, ratio to rigid, max/residual sway, robustness "
+                             "over --robust-band (default ±25 %% rope)")
+    parser.add_argument("--list-methods", action="store_true", help="list the methods, when to use each, and exit")
     if argv is None:
         argv = sys.argv[1:]
     if "--list-methods" in argv:
-        print("\n".join(available_methods()))
+        with guard_pipe():
+            print(listing())
         return 0
     args = parser.parse_args(argv)
     try:
         crane = load(args.crane)
-        result = plan(with_auto_tolerance(request_from_args(args, crane.rope.length), crane), crane)
+        request = request_from_args(args)
+        if args.compare:
+            from .compare import compare, format_rows  # noqa: PLC0415
+
+            rows = compare(request, crane, band=request.robust_band or 0.25)
+            with guard_pipe():
+                print(json.dumps(rows) if args.json else format_rows(rows))
+            return 0
+        result = plan(with_auto_tolerance(request, crane), crane)
     except (PlanningError, CraneConfigError) as exc:
-        print(f"plan: {exc}", file=sys.stderr)
-        return 2
-    for note in _ignored(args):
+        return _fail("plan", exc)
+    for note in ignored_options(args.method, given_options(args), option_users):
         print(f"plan: note: {note}", file=sys.stderr)
     if args.csv:
         write_csv(result, args.csv)
     if args.plot:
-        write_plot(result, args.plot, crane.gravity)
-    print(json.dumps(plan_to_json(result, args.dt)) if args.json else _summary(result))
+        from .plotting import write_plot  # noqa: PLC0415
+
+        baseline = None
+        if result.method != "trapezoid":
+            baseline = plan(request.with_changes(method="trapezoid", robust_band=None, refine_nonlinear=False,
+                                                 predict_nonlinear=False), crane)
+        write_plot(result, crane, str(ensure_parent(args.plot)), baseline, _title(result, crane.name, args))
+    with guard_pipe():
+        print(json.dumps(plan_to_json(result, args.dt)) if args.json else summary(result))
+        if args.simulate and not args.json:
+            from .compare import simulated_vs_predicted  # noqa: PLC0415
+
+            print(simulated_vs_predicted(result))
     return 0
+
+
+def plan_from_response(res) -> dict:
+    """The response as the JSON object of ``plan_move --json``."""
+    return {"method": res.method, "duration": res.duration, "rigid_body_time": res.rigid_body_time,
+            "predicted_max_sway": res.predicted_max_sway, "predicted_residual_sway": res.predicted_residual_sway,
+            "design_frequency": res.design_frequency, "message": res.message,
+            "joint_names": list(res.trajectory.joint_names), "points": len(res.trajectory.points)}
+
+
+def _response_csv(res, path: str) -> None:
+    names = list(res.trajectory.joint_names)
+    with open(ensure_parent(path), "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["t"] + [f"{n}_{q}" for n in names for q in ("position", "velocity", "acceleration")])
+        for pt in res.trajectory.points:
+            t = pt.time_from_start.sec + 1e-9 * pt.time_from_start.nanosec
+            w.writerow([f"{t:.6f}"] + [f"{v:.9g}" for i in range(len(names))
+                                       for v in (pt.positions[i], pt.velocities[i], pt.accelerations[i])])
 
 
 def plan_move_main(argv: list[str] | None = None) -> int:
     parser = _Parser(prog="plan_move", description="Call the plan_move service of a running planner_node.")
-    add_plan_arguments(parser)
+    add_plan_arguments(parser, service=True)
+    parser.add_argument("--csv", metavar="FILE", help="write the returned trajectory as CSV")
     parser.add_argument("--service", default="/crane/plan_move", help="service name (default /crane/plan_move)")
     parser.add_argument("--timeout-s", type=float, default=10.0, help="wait this long for the service")
     parser.add_argument("--use-current-start", action="store_true",
                         help="start from the node's measured joint_states instead of --start")
     parser.add_argument("--publish", action="store_true", help="ask the node to publish the plan on `reference`")
-    args = parser.parse_args(sys.argv[1:] if argv is None else argv)
+    parser.add_argument("--list-methods", action="store_true", help="list the methods, when to use each, and exit")
+    argv = sys.argv[1:] if argv is None else argv
+    if "--list-methods" in argv:
+        with guard_pipe():
+            print(listing())
+        return 0
+    args = parser.parse_args(argv)
     import rclpy
 
     from crane_msgs.srv import PlanMove
@@ -146,19 +187,8 @@ def plan_move_main(argv: list[str] | None = None) -> int:
         req.move_bridge, req.start_bridge, req.goal_bridge = True, 0.0, args.bridge_distance
     if args.hoist_to is not None:
         req.hoist, req.goal_rope_length = True, args.hoist_to
-    if args.sway_tolerance is not None:
-        print("plan_move: --sway-tolerance is offline only; the service takes auto's tolerance as "
-              "--vibration-tolerance (a fraction of the unshaped residual)", file=sys.stderr)
-        return 2
-    for field, value in (("rope_length", args.rope_length), ("max_velocity", args.max_velocity),
-                         ("max_acceleration", args.max_acceleration), ("accel_time", args.accel_time),
-                         ("damping_ratio", args.damping), ("vibration_tolerance", args.vibration_tolerance),
-                         ("robust_band", args.robust_band), ("sample_period", args.dt)):
-        if value is not None:
-            setattr(req, field, float(value))
-    req.stairs = args.stairs or 0
-    req.constraint = args.constraint or ""
-    req.reduce_velocity_if_infeasible = args.reduce_velocity
+    for field, value in msg_fields_from_args(args).items():
+        setattr(req, field, type(getattr(req, field))(value))
     req.publish = args.publish
     rclpy.init()
     node = rclpy.create_node("plan_move_client")
@@ -176,11 +206,19 @@ def plan_move_main(argv: list[str] | None = None) -> int:
         if not res.success:
             print(f"plan_move: {res.message}", file=sys.stderr)
             return 2
-        out = {"method": res.method, "duration": res.duration, "rigid_body_time": res.rigid_body_time,
-               "predicted_max_sway": res.predicted_max_sway, "predicted_residual_sway": res.predicted_residual_sway,
-               "design_frequency": res.design_frequency, "message": res.message,
-               "joint_names": list(res.trajectory.joint_names), "points": len(res.trajectory.points)}
-        print(json.dumps(out) if args.json else "\n".join(f"{k}: {v}" for k, v in out.items()))
+        if args.csv:
+            _response_csv(res, args.csv)
+        out = plan_from_response(res)
+        with guard_pipe():
+            if args.json:
+                print(json.dumps(out))
+            else:
+                print(f"method {res.method}: duration {res.duration:.4f} s (rigid body {res.rigid_body_time:.4f} s, "
+                      f"ratio {res.duration / res.rigid_body_time:.3f})\n"
+                      f"  predicted max sway {math.degrees(res.predicted_max_sway):.4f} deg, residual "
+                      f"{math.degrees(res.predicted_residual_sway):.6f} deg at {res.design_frequency:.4f} rad/s\n"
+                      f"  {len(res.trajectory.points)} points, joints {', '.join(res.trajectory.joint_names)}"
+                      + "".join(f"\n  note: {m}" for m in res.message.split("; ") if m))
         return 0
     finally:
         node.destroy_node()

@@ -9,61 +9,35 @@ from typing import Any
 import numpy as np
 
 from .plan import Plan
+from .options import add_option_arguments, given_options
 from .request import PlanRequest
 
 
-def add_plan_arguments(p: argparse.ArgumentParser) -> None:
+def add_plan_arguments(p: argparse.ArgumentParser, *, service: bool = False) -> None:
+    """The move (crane, method, distances) plus one option per row of :data:`crane_planner.options.OPTIONS`
+    (``service``: only the options PlanMove carries)."""
+    from .methods import METHOD_TABLE  # noqa: PLC0415
+
     p.add_argument("--crane", default="hoang_lab", help="crane name (crane_description), default hoang_lab")
-    p.add_argument("--method", required=True, help="planning method (see --list-methods)")
+    p.add_argument("--method", required=True, metavar="METHOD",
+                   help="planning method: " + ", ".join(m.name for m in METHOD_TABLE) + " (see --list-methods)")
     p.add_argument("--distance", type=float, required=True, help="[m] trolley travel distance (signed)")
     p.add_argument("--start", type=float, default=0.0, help="[m] trolley start position (default 0)")
     p.add_argument("--bridge-distance", type=float, default=None, help="[m] also move the bridge by this much")
     p.add_argument("--hoist-to", type=float, default=None, help="[m] rope length at the end (hoist during travel)")
-    p.add_argument("--rope-length", type=float, default=None, help="[m] design rope length (default nominal)")
-    p.add_argument("--max-velocity", type=float, default=None, help="[m/s] default: the crane's limit")
-    p.add_argument("--max-acceleration", type=float, default=None, help="[m/s^2] default: the crane's limit")
-    p.add_argument("--stairs", type=int, default=None, help="staircase: number of stairs N (default 3)")
-    p.add_argument("--constraint", choices=("zv", "zvd"), default=None, help="staircase constraint (default zv)")
-    p.add_argument("--accel-time", type=float, default=None, help="[s] staircase tau_N (default 1.5 T for N>=3)")
-    p.add_argument("--damping", type=float, default=None, help="[-] pendulum damping ratio (default 0)")
-    p.add_argument("--vibration-tolerance", type=float, default=None, help="[-] EI shapers' V (default 0.05)")
-    p.add_argument("--robust-band", type=float, default=None,
-                   help="[-] relative frequency half-width, e.g. 0.2 (time_optimal, auto)")
-    p.add_argument("--sway-tolerance", type=float, default=None,
-                   help="[rad] auto: residual tolerance over the band (default 5 %% of the unshaped residual)")
-    p.add_argument("--reduce-velocity", action="store_true", help="staircase: lower v_max instead of failing")
-    p.add_argument("--dt", type=float, default=0.01, help="[s] sample period of the output (default 0.01)")
+    add_option_arguments(p, service=service)
     p.add_argument("--json", action="store_true", help="print the plan as one JSON object")
 
 
 def request_from_args(args: argparse.Namespace, rope_length_nominal: float | None = None) -> PlanRequest:
+    """The PlanRequest of the parsed options (options not given keep the PlanRequest defaults)."""
     goal = {"trolley": args.start + args.distance}
     start = {"trolley": args.start}
     if args.bridge_distance is not None:
         goal["bridge"], start["bridge"] = args.bridge_distance, 0.0
     if args.hoist_to is not None:
         goal["hoist"] = args.hoist_to
-    kw: dict[str, Any] = {}
-    for name, attr in (("stairs", "stairs"), ("constraint", "constraint"), ("accel_time", "accel_time"),
-                       ("damping", "damping"), ("vibration_tolerance", "vibration_tolerance"),
-                       ("sway_tolerance", "sway_tolerance")):
-        value = getattr(args, attr)
-        if value is not None:
-            kw[name] = value
-    options = {}
-    if args.robust_band is not None:
-        options["robust_band"] = args.robust_band
-        length = args.rope_length or rope_length_nominal
-        if length and 0.0 < args.robust_band < 1.0:
-            kw["rope_length_band"] = robust_band_to_lengths(length, args.robust_band)
-    return PlanRequest(method=args.method, goal=goal, start=start, rope_length=args.rope_length,
-                       v_max=args.max_velocity, a_max=args.max_acceleration, dt=args.dt,
-                       reduce_velocity_if_infeasible=args.reduce_velocity, options=options, **kw)
-
-
-def robust_band_to_lengths(rope_length: float, band: float) -> tuple[float, float]:
-    """A relative frequency band ±band around sqrt(g/l) as a rope-length band (ω ∝ l^-1/2)."""
-    return rope_length / (1.0 + band) ** 2, rope_length / (1.0 - band) ** 2
+    return PlanRequest(method=args.method, goal=goal, start=start, **given_options(args))
 
 
 def _num(x: float) -> float | None:
@@ -71,7 +45,8 @@ def _num(x: float) -> float | None:
 
 
 def plan_to_json(plan: Plan, dt: float | None = None) -> dict[str, Any]:
-    """The documented JSON object: method, duration, rigid_body_time, predictions (rad), samples of the
+    """The documented JSON object: method, duration, rigid_body_time, linear predictions (rad; the hook's for
+    a hook block + load, with the load's in predicted_load_*), modes, nonlinear predictions, samples of the
     trolley (or the first moved axis) and, per axis, every sampled axis; staircase adds stairs and
     constant_velocity_time."""
     main = plan.axes.get("trolley") or next(iter(plan.axes.values()))
@@ -91,6 +66,10 @@ def plan_to_json(plan: Plan, dt: float | None = None) -> dict[str, Any]:
         "axes": {name: {"t": ax.t[::step].tolist(), "position": ax.position[::step].tolist(),
                         "velocity": ax.velocity[::step].tolist(), "acceleration": ax.acceleration[::step].tolist()}
                  for name, ax in plan.axes.items()},
+        "modes": list(plan.modes),
+        "predicted_load_max_sway": plan.predicted_load_max_sway,
+        "predicted_load_residual_sway": plan.predicted_load_residual_sway,
+        "nonlinear": _jsonable(plan.nonlinear),
         "parameters": _jsonable(plan.parameters),
         "messages": list(plan.messages),
     }

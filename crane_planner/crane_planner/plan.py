@@ -58,6 +58,17 @@ class Plan:
     residual_vs_ratio: Callable[[np.ndarray], np.ndarray] | None = None
     parameters: dict[str, Any] = field(default_factory=dict)  #: the method's parameters as used
     messages: tuple[str, ...] = ()  #: notes for the user, e.g. "v_max reduced from 0.5 to 0.21 m/s"
+    #: rad/s, the pendulum modes the plan was designed for (hook block + load: two)
+    modes: tuple[float, ...] = ()
+    #: rad, linear predictions for the load of a hook block + load crane (None for single pendulums); the
+    #: predicted_* fields above are then the hook's (rope angle)
+    predicted_load_max_sway: float | None = None
+    predicted_load_residual_sway: float | None = None
+    #: rope lengths (m, vectorised) ↦ largest predicted residual (rad) over hook and load at that length
+    residual_vs_length: Callable[[np.ndarray], np.ndarray] | None = None
+    #: the same predictions on the crane's nonlinear model (crane_sim): max_sway, residual_sway [, load_max_sway,
+    #: load_residual_sway] in rad, model, physics_dt; empty when not computed
+    nonlinear: dict[str, Any] = field(default_factory=dict)
 
     @property
     def dt(self) -> float:

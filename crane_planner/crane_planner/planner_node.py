@@ -1,13 +1,9 @@
-"""``planner_node`` — serves crane_msgs/srv/PlanMove on ``plan_move`` and optionally publishes the accepted plan
-on ``reference`` (crane_msgs/Reference). A thin adapter: all planning is :func:`crane_planner.api.plan`.
+"""``planner_node`` — serves crane_msgs/srv/PlanMove on ``plan_move`` and publishes the accepted plan on
+``reference`` (crane_msgs/Reference, transient-local: a controller that subscribes late still gets the last plan).
+A thin adapter: all planning is :func:`crane_planner.api.plan`. Parameters: :data:`crane_planner.params.PARAMS`
+(``planner_node --help``).
 
-Parameters (declared with descriptions; see README):
-  crane (string, "hoang_lab")       crane parameter set used when a request leaves `crane` empty
-  publish_reference (bool, false)   publish every accepted plan on `reference` (a request can ask with `publish`)
-  frame_id (string, "world")        frame_id of the published trajectory
-  joint_states_topic (string, "joint_states")  where the current axis positions come from (use_start = false)
-
-The node never dies on a request: every failure is success=false with a message naming the field.
+The node never dies on a request: every failure is success=false with a message naming the PlanMove field.
 """
 from __future__ import annotations
 
@@ -15,65 +11,52 @@ import math
 import sys
 import time
 
-import rclpy
+from crane_description import CraneConfigError, load
+from crane_description.ros_params import declare_parameters, run_node
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 
-from crane_description import CraneConfigError, load
 from crane_msgs.msg import Reference
 from crane_msgs.srv import PlanMove
 
 from .api import available_methods, plan, with_auto_tolerance
+from .options import rename_error
+from .params import PARAMS
 from .plan import PlanningError
 from .ros_convert import plan_to_trajectory, request_from_msg, unused_options
 
 
-#: PlanRequest field names -> the PlanMove request fields a service user sets
-_FIELD_NAMES = {"v_max": "max_velocity", "a_max": "max_acceleration", "goal.trolley": "goal_trolley",
-                "goal.bridge": "goal_bridge", "goal.hoist": "goal_rope_length", "start.trolley": "start_trolley",
-                "start.bridge": "start_bridge", "start.hoist": "rope_length", "damping": "damping_ratio",
-                "dt": "sample_period", "options.robust_band": "robust_band", "rope_length_band": "robust_band",
-                "sway_tolerance": "vibration_tolerance"}
-
-
 def service_field_names(message: str) -> str:
-    """Rewrite a leading ``field:`` of a planner error to the PlanMove field name."""
-    head, sep, rest = message.partition(":")
-    if sep and head in _FIELD_NAMES:
-        return f"{_FIELD_NAMES[head]}:{rest}"
-    return message
+    """Rewrite a leading ``field:`` of a planner error to the PlanMove field name (one schema,
+    :mod:`crane_planner.options`)."""
+    return rename_error(message, "srv")
 
 
 class PlannerNode(Node):
     def __init__(self) -> None:
         super().__init__("planner_node", namespace="crane")
-        self.declare_parameter("crane", "hoang_lab", ParameterDescriptor(
-            description="crane parameter set (crane_description) for requests that leave `crane` empty"))
-        self.declare_parameter("publish_reference", False, ParameterDescriptor(
-            description="publish every accepted plan on `reference`"))
-        self.declare_parameter("frame_id", "world", ParameterDescriptor(
-            description="frame_id of published trajectories"))
-        self.declare_parameter("joint_states_topic", "joint_states", ParameterDescriptor(
-            description="topic with the measured axis positions (joints trolley, bridge, hoist) [m]"))
-        self.default_crane = self.get_parameter("crane").value
+        p = declare_parameters(self, PARAMS)
+        self.default_crane = p["crane"]
+        self.frame_id = p["frame_id"]
+        self.publish_always = p["publish_reference"]
+        self.predict_nonlinear = p["predict_nonlinear"]
         try:
             load(self.default_crane)
         except CraneConfigError as exc:
-            raise SystemExit(f"planner_node: parameter 'crane': {exc}") from None
+            raise ValueError(f"crane: {exc}") from None
         self.current: dict[str, float] = {}
         self.requests = 0
         self.failures = 0
         # transient local: get the sim's current (latched) state even if it was published before we started
         latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
-        self.create_subscription(JointState, self.get_parameter("joint_states_topic").value, self._on_joints, latched)
-        self.reference_pub = self.create_publisher(Reference, "reference", 10)
+        self.create_subscription(JointState, p["joint_states_topic"], self._on_joints, latched)
+        self.reference_pub = self.create_publisher(Reference, "reference", latched)
         self.create_service(PlanMove, "plan_move", self._on_plan_move)
         self.last_compute_ms = 0.0
         self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
-        self.create_timer(1.0, self._publish_diagnostics)
+        self.create_timer(p["diagnostics_period_s"], self._publish_diagnostics)
         self.get_logger().info(f"plan_move ready (crane '{self.default_crane}', methods: "
                                f"{', '.join(available_methods())})")
 
@@ -91,19 +74,20 @@ class PlannerNode(Node):
                 raise PlanningError("use_start: false, but no joint_states with a 'trolley' joint received yet; "
                                     "set use_start=true and start_trolley")
             request = request_from_msg(req, self.current, crane.rope.length)
+            request = request.with_changes(predict_nonlinear=self.predict_nonlinear)
             request = with_auto_tolerance(request, crane, req.vibration_tolerance or None)
             result = plan(request, crane)
             res.success = True
             res.method = result.method
             res.message = "; ".join([*result.messages, *unused_options(req)])
-            res.trajectory = plan_to_trajectory(result, self.get_parameter("frame_id").value)
+            res.trajectory = plan_to_trajectory(result, self.frame_id)
             res.trajectory.header.stamp = self.get_clock().now().to_msg()
             res.duration = float(result.duration)
             res.rigid_body_time = float(result.rigid_body_time)
             res.predicted_max_sway = float(result.predicted_max_sway)
             res.predicted_residual_sway = float(result.predicted_residual_sway)
             res.design_frequency = float(result.design_frequency)
-            if req.publish or self.get_parameter("publish_reference").value:
+            if req.publish or self.publish_always:
                 self._publish(result, res)
         except (PlanningError, CraneConfigError) as exc:
             self._fail(res, service_field_names(str(exc)))
@@ -144,21 +128,7 @@ class PlannerNode(Node):
 
 
 def main(argv: list[str] | None = None) -> int:
-    rclpy.init(args=argv if argv is not None else sys.argv)
-    try:
-        node = PlannerNode()
-    except SystemExit as exc:
-        print(exc, file=sys.stderr)
-        rclpy.try_shutdown()
-        return 2
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return run_node(PARAMS, PlannerNode, argv, executor="single")
 
 
 if __name__ == "__main__":

@@ -10,31 +10,13 @@ import math
 from dataclasses import dataclass, field, replace
 from typing import Any, Iterable, Mapping
 
-from crane_description import Crane
+from crane_description import Crane, double_pendulum_modes
 
 from .plan import AXES, PlanningError
 
 TRAVEL_AXES = ("trolley", "bridge")
 CONSTRAINTS = ("zv", "zvd")
-
-
-#: method options and the methods that use them (service field / CLI option names)
-OPTION_USERS: dict[str, tuple[str, ...]] = {
-    "stairs": ("staircase",), "constraint": ("staircase",), "accel_time": ("staircase",),
-    "reduce_velocity_if_infeasible": ("staircase",), "robust_band": ("time_optimal", "auto"),
-    "vibration_tolerance": ("ei", "ei2", "ei3", "auto"), "sway_tolerance": ("auto",),
-}
-
-
-def ignored_options(method: str, given: Mapping[str, Any]) -> list[str]:
-    """Notes for the options in ``given`` (name -> value; 0, "", False and None mean not given) that ``method``
-    ignores, e.g. "stairs is ignored by zv (used by staircase)"."""
-    notes = []
-    for name, value in given.items():
-        users = OPTION_USERS.get(name, ())
-        if value not in (None, 0, 0.0, "", False) and users and method not in users:
-            notes.append(f"{name} is ignored by {method} (used by {', '.join(users)})")
-    return notes
+DESIGN_MODES = ("all", "first")
 
 
 @dataclass(frozen=True)
@@ -59,9 +41,14 @@ class PlanRequest:
     # notch prefilter (004 eq. 17)
     notch_damping: float = 0.5  #: ζ of the notch denominator
     notch_frequency: float | None = None  #: rad/s (default: the pendulum frequency at the design length)
-    # robust selection (auto)
-    rope_length_band: tuple[float, float] | None = None  #: m, (l_min, l_max) the plan must tolerate
+    # robustness to the rope length (auto, time_optimal)
+    robust_band: float | None = None  #: ±B relative rope length the plan must tolerate (e.g. 0.25 = ±25 % rope)
+    rope_length_band: tuple[float, float] | None = None  #: m, (l_min, l_max) explicitly (overrides robust_band)
     sway_tolerance: float | None = None  #: rad, max residual sway over the band
+    # double pendulum (hook block + load) and the nonlinear model
+    design_modes: str = "all"  #: "all": shape every pendulum mode of the crane; "first": the first mode only
+    refine_nonlinear: bool = False  #: refine the timing on the crane's nonlinear model (crane_sim)
+    predict_nonlinear: bool = True  #: also predict max/residual sway on the nonlinear model (Plan.nonlinear)
     # output
     dt: float = 0.01  #: s, sampling period of the returned trajectory
     reduce_velocity_if_infeasible: bool = False  #: lower v_max instead of failing (the plan says so)
@@ -87,11 +74,21 @@ class Move1D:
     a_max: float  #: m/s²
     rope_length: float  #: m
     gravity: float  #: m/s²
+    #: rad/s, the pendulum modes the plan is designed for (one for a single pendulum; two for a hook block +
+    #: load when design_modes is "all"); the first is :attr:`omega`
+    modes: tuple[float, ...] = ()
+    #: linear double-pendulum data (hook mass, load mass, sling length) when the crane has a hook block
+    hook: tuple[float, float, float] | None = None
 
     @property
     def omega(self) -> float:
-        """rad/s: sqrt(g/l) (000 eq. 4)."""
-        return math.sqrt(self.gravity / self.rope_length)
+        """rad/s: the first mode; sqrt(g/l) for a single pendulum (000 eq. 4)."""
+        return self.modes[0] if self.modes else math.sqrt(self.gravity / self.rope_length)
+
+    @property
+    def extra_modes(self) -> tuple[float, ...]:
+        """rad/s: the modes after the first that the plan must also cancel."""
+        return tuple(self.modes[1:])
 
     @property
     def period(self) -> float:
@@ -178,6 +175,13 @@ def validate(request: PlanRequest, crane: Crane, methods: Iterable[str]) -> None
     v = _finite("vibration_tolerance", request.vibration_tolerance)
     if not 0.0 < v < 1.0:
         raise PlanningError(f"vibration_tolerance: must be in (0, 1), got {request.vibration_tolerance!r}")
+    if request.robust_band is not None:
+        b = _finite("robust_band", request.robust_band)
+        if not 0.0 <= b < 1.0:
+            raise PlanningError(f"robust_band: must be in [0, 1) (relative rope length, e.g. 0.25 for ±25 %), "
+                                f"got {request.robust_band!r}")
+    if request.design_modes not in DESIGN_MODES:
+        raise PlanningError(f"design_modes: unknown '{request.design_modes}'; valid: {', '.join(DESIGN_MODES)}")
     if request.rope_length_band is not None:
         band = tuple(request.rope_length_band)
         if len(band) != 2:
@@ -210,7 +214,57 @@ def resolve_move(request: PlanRequest, crane: Crane) -> Move1D:
     axis = axes[0]
     lim = crane.axis(axis).limits
     start = start_position(request, crane, axis)
+    length = design_rope_length(request, crane)
+    modes, hook = crane_modes(crane, length, request.design_modes)
+    scale = frequency_scale(request)
+    if scale != 1.0:
+        modes = tuple(w * scale for w in modes)
     return Move1D(axis=axis, start=start, distance=float(request.goal[axis]) - start,
                   v_max=float(request.v_max if request.v_max is not None else lim.max_velocity),
                   a_max=float(request.a_max if request.a_max is not None else lim.max_acceleration),
-                  rope_length=design_rope_length(request, crane), gravity=crane.gravity)
+                  rope_length=length, gravity=crane.gravity, modes=modes, hook=hook)
+
+
+def frequency_scale(request: PlanRequest) -> float:
+    """options["frequency_scale"] s: design for s × the crane's modes (set by the nonlinear refinement)."""
+    s = _finite("options.frequency_scale", request.options.get("frequency_scale", 1.0))
+    if not 0.5 <= s <= 2.0:
+        raise PlanningError(f"options.frequency_scale: must be in [0.5, 2], got {s}")
+    return s
+
+
+def crane_modes(crane: Crane, rope_length: float, design_modes: str = "all"
+                ) -> tuple[tuple[float, ...], tuple[float, float, float] | None]:
+    """(modes rad/s, hook data) at ``rope_length``: sqrt(g/l) for a single pendulum (000 eq. 4); the two
+    double-pendulum modes of a hook block + load ([imu2020] eqs 10–13, crane_description.double_pendulum_modes),
+    of which ``design_modes`` "first" keeps the first."""
+    if crane.hook is None:
+        return (math.sqrt(crane.gravity / rope_length),), None
+    hook = (float(crane.hook.mass), float(crane.payload.mass), float(crane.hook.sling_length))
+    w = double_pendulum_modes(hook[0], hook[1], rope_length, hook[2], crane.gravity)
+    return (w if design_modes == "all" else w[:1]), hook
+
+
+def rope_band(request: PlanRequest, crane: Crane, default: float | None = None
+              ) -> tuple[tuple[float, float] | None, list[str]]:
+    """((l_min, l_max) m or None, notes): ``rope_length_band`` as given, else ±``robust_band`` (or
+    ``default``) relative rope length around the design length, clipped to the crane's rope range with a note."""
+    if request.rope_length_band is not None:
+        lo, hi = (float(b) for b in request.rope_length_band)
+        band_name = "rope_length_band"
+    else:
+        b = request.robust_band if request.robust_band else default
+        if not b:
+            return None, []
+        length = design_rope_length(request, crane)
+        lo, hi = length * (1.0 - b), length * (1.0 + b)
+        band_name = f"robust_band ±{b:g}"
+    notes = []
+    clo, chi = max(lo, crane.rope.min_length), min(hi, crane.rope.max_length)
+    if (clo, chi) != (lo, hi):
+        notes.append(f"{band_name}: [{lo:.4g}, {hi:.4g}] m clipped to the crane's rope range "
+                     f"[{clo:.4g}, {chi:.4g}] m")
+    if clo > chi:
+        raise PlanningError(f"{band_name.split()[0]}: [{lo:.4g}, {hi:.4g}] m lies outside the crane's rope range "
+                            f"[{crane.rope.min_length}, {crane.rope.max_length}] m")
+    return (clo, chi), notes

@@ -48,11 +48,11 @@ def test_dt_csv_and_plot(tmp_path, capsys):
 
 @pytest.mark.parametrize("args, reason", [
     (["--method", "warp", "--distance", "1"], "method: unknown 'warp'; valid:"),
-    (["--method", "zv", "--distance", "40"], "goal.trolley: 40.0 m is outside the rail"),
-    (["--method", "zv", "--distance", "1", "--max-velocity", "-1"], "v_max: must be > 0"),
-    (["--method", "zv", "--distance", "1", "--max-velocity", "nan"], "v_max: must be finite"),
-    (["--method", "zv", "--distance", "1", "--rope-length", "9"], "rope_length: 9.0 m is outside"),
-    (["--method", "staircase", "--distance", "1", "--stairs", "-3"], "stairs: must be an integer >= 1"),
+    (["--method", "zv", "--distance", "40"], "--distance (goal trolley position): 40.0 m is outside the rail"),
+    (["--method", "zv", "--distance", "1", "--max-velocity", "-1"], "--max-velocity: must be > 0"),
+    (["--method", "zv", "--distance", "1", "--max-velocity", "nan"], "--max-velocity: must be finite"),
+    (["--method", "zv", "--distance", "1", "--rope-length", "9"], "--rope-length: 9.0 m is outside"),
+    (["--method", "staircase", "--distance", "1", "--stairs", "-3"], "--stairs: must be an integer >= 1"),
     (["--method", "zv", "--distance", "1", "--crane", "nope"], "unknown crane 'nope'"),
     (["--method", "zv"], "--distance"),
     (["--method", "zv", "--distance", "abc"], "invalid float value"),

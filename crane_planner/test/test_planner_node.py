@@ -86,8 +86,8 @@ def test_auto_over_a_frequency_band(ros, client):
     res = ros.call(client, _request(method="auto", goal_trolley=2.0, robust_band=0.1), timeout_s=30)
     assert res.success, res.message
     assert res.method != "auto" and "auto chose" in res.message
-    res = ros.call(client, _request(method="auto", goal_trolley=2.0))
-    assert not res.success and res.message.startswith("robust_band: auto needs"), res.message
+    res = ros.call(client, _request(method="auto", goal_trolley=2.0), timeout_s=30)  # default band ±20 % rope
+    assert res.success and re.search(r"over \[0\.96, 1\.44\] m", res.message), res.message
     res = ros.call(client, _request(method="auto", goal_trolley=2.0, robust_band=0.1, vibration_tolerance=1.5))
     assert not res.success and res.message.startswith("vibration_tolerance:"), res.message
 
@@ -140,4 +140,5 @@ def test_random_malformed_requests_leave_the_node_alive(harness, ros, client):
 def test_invalid_crane_parameter_stops_the_node_with_a_message(harness):
     proc = harness.start("crane_planner", "planner_node", params={"crane": "no_such_crane"}, name="bad_planner")
     assert harness.wait_exit(proc, timeout_s=30) == 2
-    assert "parameter 'crane'" in proc.log() and "unknown crane 'no_such_crane'" in proc.log()
+    assert "planner_node: invalid parameter: crane:" in proc.log(), proc.log()
+    assert "unknown crane 'no_such_crane'" in proc.log()

@@ -39,7 +39,7 @@ def test_one_step_shorter_is_infeasible():
     from crane_planner.methods.time_optimal import _feasible
     sol = solve(0.8, 0.4, 0.5, W, sample_period=0.005)
     n = len(sol.accelerations)
-    args = (0.8, 0.4, 0.5, np.array([W]))
+    args = (0.8, 0.4, 0.5, np.array([W]), None)
     assert _feasible(n, sol.step, *args) is not None
     assert _feasible(n - 1, sol.step, *args) is None
 
@@ -62,15 +62,27 @@ def test_never_longer_than_other_zero_residual_methods(distance, v_max, a_max):
     assert "zv" in compared  # the comparison really ran against the ZV-shaped trapezoid (rigid + T/2)
 
 
-def test_robust_band_flattens_the_residual_curve():
-    req = PlanRequest.move(0.8, method="time_optimal", v_max=0.4, a_max=0.5, dt=0.005)
-    nominal = plan(req, CRANE)
-    robust = plan(req.with_changes(options={"robust_band": 0.2, "band_points": 5}), CRANE)
-    ratios = np.linspace(0.8, 1.2, 41)
-    r_nom, r_rob = nominal.residual_vs_ratio(ratios), robust.residual_vs_ratio(ratios)
-    assert robust.duration >= nominal.duration
-    assert np.max(r_rob) < 0.2 * np.max(r_nom)
-    assert np.max(robust.residual_vs_ratio(np.array([0.8, 0.9, 1.0, 1.1, 1.2]))) < 1e-8
+def test_robust_band_holds_on_a_dense_grid_and_beats_zvd_and_ei():
+    """ornl_overhead, 7.3 m rope, 11.5 m: with ±25 % rope the worst residual over 401 rope lengths (denser than
+    the planner's own 201-point check) is ≤ 1 % of the unshaped residual; ZVD and EI over the same band leave
+    more, and the robust move time is reported against theirs."""
+    crane = load("ornl_overhead")
+    req = PlanRequest.move(11.5, rope_length=7.3, predict_nonlinear=False)
+    band = (7.3 * 0.75, 7.3 * 1.25)
+    lengths = np.geomspace(*band, 401)
+    unshaped = plan(req.with_changes(method="trapezoid"), crane).predicted_residual_sway
+    robust = plan(req.with_changes(method="time_optimal", robust_band=0.25), crane)
+    worst = np.max(robust.residual_vs_ratio(np.sqrt(7.3 / lengths)))
+    assert worst <= 0.01 * unshaped * (1 + 1e-6)
+    assert robust.parameters["band_worst_residual"] == pytest.approx(worst, rel=0.05)
+    nominal = plan(req.with_changes(method="time_optimal"), crane)
+    assert np.max(nominal.residual_vs_ratio(np.sqrt(7.3 / lengths))) > 0.5 * unshaped  # the band matters
+    for name in ("zvd", "ei"):
+        other = plan(req.with_changes(method=name), crane)
+        other_worst = np.max(other.residual_vs_ratio(np.sqrt(7.3 / lengths)))
+        print(f"{name}: {other.duration:.3f} s, worst {math.degrees(other_worst):.4f} deg; time_optimal robust "
+              f"{robust.duration:.3f} s, worst {math.degrees(worst):.4f} deg")
+        assert other_worst > 5 * worst
 
 
 @pytest.mark.parametrize("distance,v_max,a_max", [(0.6, 0.4, 0.5), (-0.5, 0.5, 0.3)])

@@ -1,14 +1,16 @@
 """``auto`` — the shortest method that keeps the residual sway within a tolerance over a rope-length band.
 
 Like Klipper's shaper calibration (pick the shaper with the least smoothing whose vibration stays acceptable
-over the measured response), but against an *uncertainty band* [l_min, l_max] of the rope length: every
-candidate (method, options) in :data:`CANDIDATES` is planned for design lengths spread over the band, its
-predicted residual (``Plan.residual_vs_ratio`` at r = sqrt(l_design / l)) is maximised over the band, and the
-shortest plan whose worst case is <= ``sway_tolerance`` wins (ties: the smaller worst case).
+over the measured response), but against an *uncertainty band* of the rope length: ±``robust_band`` relative
+rope length (default ±20 %, :data:`crane_planner.options.DEFAULT_AUTO_BAND`), or ``rope_length_band`` in m,
+clipped to the crane's rope range with a note. Every candidate (method, options) of the method table
+(:func:`crane_planner.methods.auto_candidates`) is planned for design lengths spread over the band, its
+predicted residual is maximised over the band (both modes of a hook block + load), and the shortest plan whose
+worst case is <= ``sway_tolerance`` wins (ties: the smaller worst case).
 
-Request fields: rope_length_band (m, required), sway_tolerance (rad, required), options["auto_design_points"]
-(design lengths tried per candidate, default 9), options["auto_band_points"] (evaluation points, default 81).
-Another module adds candidates with one line: ``CANDIDATES.append(("time_optimal", {}))``.
+Request fields: robust_band or rope_length_band, sway_tolerance (rad; :func:`crane_planner.api.plan` sets 5 %
+of the unshaped residual when it is not given), options["auto_design_points"] (design lengths tried per
+candidate, default 9), options["auto_band_points"] (evaluation points, default 81).
 """
 from __future__ import annotations
 
@@ -19,46 +21,35 @@ import numpy as np
 from crane_description import Crane
 
 from ..plan import Plan, PlanningError
-from ..request import PlanRequest
-
-#: (method, request overrides) tried by auto; methods missing from the registry are skipped
-CANDIDATES: list[tuple[str, dict]] = [
-    ("trapezoid", {}), ("zv", {}), ("mzv", {}), ("zvd", {}), ("ei", {}), ("ei2", {}), ("zvdd", {}), ("ei3", {}),
-    ("staircase", {"stairs": 3, "constraint": "zv"}), ("staircase", {"stairs": 5, "constraint": "zvd"}),
-    ("notch", {}), ("time_optimal", {}),
-]
-
+from ..options import DEFAULT_AUTO_BAND
+from ..request import PlanRequest, rope_band
 
 def worst_residual(plan: Plan, band: tuple[float, float], points: int = 81) -> float:
     """rad: max predicted residual of ``plan`` for rope lengths over ``band``."""
     lengths = np.geomspace(band[0], band[1], points) if band[1] > band[0] else np.array([band[0]])
+    if plan.residual_vs_length is not None:
+        return float(np.max(plan.residual_vs_length(lengths)))
     return float(np.max(plan.residual_vs_ratio(np.sqrt(plan.rope_length / lengths))))
 
 
 def plan_auto(request: PlanRequest, crane: Crane) -> Plan:
-    from . import METHODS  # noqa: PLC0415 (the registry imports this module)
+    from . import BY_NAME, auto_candidates  # noqa: PLC0415 (the table imports this module)
 
-    if request.rope_length_band is None:
-        raise PlanningError("rope_length_band: auto needs the rope-length uncertainty band (l_min, l_max) in m")
+    band, notes = rope_band(request, crane, DEFAULT_AUTO_BAND)
     if request.sway_tolerance is None:
         raise PlanningError("sway_tolerance: auto needs the residual-sway tolerance in rad")
-    lo, hi = (float(b) for b in request.rope_length_band)
-    for b in (lo, hi):
-        if not crane.rope.contains(b):
-            raise PlanningError(f"rope_length_band: {b} m is outside the crane's range "
-                                f"[{crane.rope.min_length}, {crane.rope.max_length}] m")
+    lo, hi = band
     n_design = int(request.options.get("auto_design_points", 9))
     n_band = int(request.options.get("auto_band_points", 81))
     designs = np.geomspace(lo, hi, n_design) if hi > lo else np.array([lo])
     tried: list[dict] = []
     best: tuple[float, float, Plan, dict] | None = None
-    for method, overrides in CANDIDATES:
-        if method not in METHODS or method == "auto":
-            continue
+    for method, overrides in auto_candidates():
         for ld in designs:
-            req = replace(request, method=method, rope_length=float(ld), **overrides)
+            req = replace(request, method=method, rope_length=float(ld), rope_length_band=None, robust_band=None,
+                          **overrides)
             try:
-                p = METHODS[method](req, crane)
+                p = BY_NAME[method].fn(req, crane)
             except PlanningError:
                 continue
             worst = worst_residual(p, (lo, hi), n_band)
@@ -78,7 +69,5 @@ def plan_auto(request: PlanRequest, crane: Crane) -> Plan:
            f"{math.degrees(worst):.4g}° over [{lo:g}, {hi:g}] m, {duration:.3f} s")
     params = dict(p.parameters, auto={"chosen": row, "band": [lo, hi], "tolerance": request.sway_tolerance,
                                       "candidates": tried})
-    return replace(p, parameters=params, messages=p.messages + (msg,))
+    return replace(p, parameters=params, messages=p.messages + tuple(notes) + (msg,))
 
-
-METHODS = {"auto": plan_auto}

@@ -66,7 +66,5 @@ def plan_bang_bang(request: PlanRequest, crane: Crane) -> Plan:
               "v_max": move.v_max, "a_max": move.a_max,
               "equivalent_force": (crane.trolley.mass + crane.payload.mass) * a_used}
     return plan_from_steps("bang_bang", move, prof, request.dt, damping=request.damping, parameters=params,
-                           messages=msgs)
+                           messages=msgs, extra_mode_shaper=None)
 
-
-METHODS = {"bang_bang": plan_bang_bang}

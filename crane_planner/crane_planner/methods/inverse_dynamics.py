@@ -315,5 +315,3 @@ def plan_inverse_dynamics(request: PlanRequest, crane: Crane) -> Plan:
     return plan_from_samples("inverse_dynamics", move, t, pos, vel, acc, parameters=params, messages=msgs,
                              exact=exact)
 
-
-METHODS = {"inverse_dynamics": plan_inverse_dynamics}

@@ -26,11 +26,10 @@ from scipy.optimize import brentq
 from .. import pendulum
 from ..plan import AxisTrajectory, Plan, PlanningError
 from ..profiles import StepProfile, rigid_body_time, sample_grid, step_profile, trapezoid
-from ..request import TRAVEL_AXES, PlanRequest, design_rope_length, moved_axes, start_position
-from ..shapers import SHAPER_NAMES, build_shaper
+from ..request import TRAVEL_AXES, PlanRequest, design_rope_length, frequency_scale, moved_axes, start_position
+from ..shapers import build_shaper
 from .common import held_acceleration
 
-HOIST_METHODS = ("trapezoid",) + SHAPER_NAMES
 
 
 def _path(request: PlanRequest, crane: Crane, travel: list[str]):
@@ -151,6 +150,8 @@ def _hoisting_travel(request: PlanRequest, dist: float, v: float, acc: float, le
 
 
 def plan_hoisting(request: PlanRequest, crane: Crane, travel: list[str]) -> Plan:
+    from . import HOIST_METHODS  # noqa: PLC0415 (the method table)
+
     if request.method not in HOIST_METHODS:
         raise PlanningError(f"method: '{request.method}' does not support hoisting during travel; "
                             f"use one of {', '.join(HOIST_METHODS)}")
@@ -168,15 +169,17 @@ def plan_hoisting(request: PlanRequest, crane: Crane, travel: list[str]) -> Plan
         return l0 + hoist.position(np.asarray(t, float))
 
     shaped = request.method != "trapezoid"
+    scale = frequency_scale(request)
+    design_length = (lambda t: length(t) / scale**2) if scale != 1.0 else length  # noqa: E731
     if travel:
         dist, unit, v, a_lim = _path(request, crane, travel)
-        profile, acc = _hoisting_travel(request, dist, v, a_lim, length, hoist, g, shaped, l0, l1)
+        profile, acc = _hoisting_travel(request, dist, v, a_lim, design_length, hoist, g, shaped, l0, l1)
         for _ in range(3):  # the correction may lift a level slightly above a_max: lower the base and redo
             peak = profile.max_acceleration
             if peak <= a_lim * (1 + 1e-9):
                 break
-            profile, acc = _hoisting_travel(request, dist, v, acc * a_lim / peak * (1 - 1e-9), length, hoist, g,
-                                            shaped, l0, l1)
+            profile, acc = _hoisting_travel(request, dist, v, acc * a_lim / peak * (1 - 1e-9), design_length,
+                                            hoist, g, shaped, l0, l1)
     else:
         unit, v, acc, dist = {}, 0.0, 0.0, 0.0
         profile = step_profile([0.0], [0.0])

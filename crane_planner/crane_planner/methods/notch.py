@@ -31,6 +31,8 @@ from ..plan import AxisTrajectory, Plan
 from ..pendulum import step_sums
 from ..profiles import StepProfile, rigid_body_time, sample_grid, trapezoid
 from ..request import PlanRequest, resolve_move
+from ..shapers import build_shaper
+from .common import sampled_predictions
 
 
 def notch_response(omega, omega_n: float, zeta: float = 0.5) -> np.ndarray:
@@ -88,31 +90,49 @@ def plan_notch(request: PlanRequest, crane: Crane) -> Plan:
     zeta = float(request.notch_damping)
     settle = float(request.options.get("notch_settle", 1e-4))
     base, tail, vb, ab = notch_move(move.distance, move.v_max, move.a_max, wn, zeta, settle)
-    duration = base.duration + tail
+    # hook block + load: the filtered move convolved with a ZV shaper at the second mode (exact: delayed copies)
+    seqs = [build_shaper("zv", w) for w in move.extra_modes]
+    impulses = [(1.0, 0.0)]
+    for seq in seqs:
+        impulses = [(a0 * a1, t0 + t1) for a0, t0 in impulses for a1, t1 in zip(seq.amplitudes, seq.times)]
+    delay = max(t for _, t in impulses)
+    duration = base.duration + tail + delay
+
+    def evaluate(tt: np.ndarray):
+        x = v = acc = 0.0
+        for amp, tk in impulses:
+            xi, vi, ai = filtered_steps(base, tt - tk, wn, zeta)
+            x, v, acc = x + amp * xi, v + amp * vi, acc + amp * ai
+        return x, v, acc
+
     t = sample_grid(duration, request.dt)
-    x, v, _ = filtered_steps(base, t, wn, zeta)
+    x, v, _ = evaluate(t)
     a = np.zeros_like(t)  # interval averages, as common.held_acceleration (a ZOH drive reproduces v exactly)
     a[:-1] = np.diff(v) / np.diff(t)
-    # prediction on a fine grid of the exact signal (zero-order hold error < 1e-4 of the amplitude)
-    tf = sample_grid(duration, min(request.dt, move.period / 400.0))
-    _, _, af = filtered_steps(base, tf, wn, zeta)
-    theta, _ = pendulum.sway_response(tf, af, move.omega, move.gravity)
-    base_rvr = pendulum.residual_vs_ratio(base, move.omega, move.gravity)
+    if move.hook is not None:
+        predictions = sampled_predictions(move, t, a)
+    else:
+        # prediction on a fine grid of the exact signal (zero-order hold error < 1e-4 of the amplitude)
+        tf = sample_grid(duration, min(request.dt, move.period / 400.0))
+        _, _, af = evaluate(tf)
+        theta, _ = pendulum.sway_response(tf, af, move.omega, move.gravity)
+        base_rvr = pendulum.residual_vs_ratio(base, move.omega, move.gravity)
 
-    def rvr(ratio):
-        r = np.asarray(ratio, dtype=float)
-        return np.abs(notch_response(r * move.omega, wn, zeta)) * base_rvr(r)
+        def rvr(ratio):
+            r = np.asarray(ratio, dtype=float)
+            return np.abs(notch_response(r * move.omega, wn, zeta)) * base_rvr(r)
 
+        predictions = dict(predicted_max_sway=float(np.max(np.abs(theta))),
+                           predicted_residual_sway=float(rvr(np.array([1.0]))[0]), residual_vs_ratio=rvr,
+                           modes=(move.omega,))
     axis = AxisTrajectory(t=t, position=move.start + x, velocity=v, acceleration=a,
                           exact={"base": base.to_dict(), "notch": {"omega_n": wn, "zeta": zeta}})
     params = {"notch_frequency": wn, "notch_damping": zeta, "v_max": vb, "a_max": ab, "tail_time": tail}
     msgs = () if (vb, ab) == (move.v_max, move.a_max) else (
         f"base limits lowered to v {vb:.4g} m/s, a {ab:.4g} m/s² so the filtered profile stays within limits",)
+    msgs += tuple(f"second mode {w:.4g} rad/s covered by a zv shaper (+{seq.duration:.3f} s)"
+                  for w, seq in zip(move.extra_modes, seqs))
     return Plan(method="notch", axes={move.axis: axis}, duration=duration,
                 rigid_body_time=rigid_body_time(move.distance, move.v_max, move.a_max),
-                predicted_max_sway=float(np.max(np.abs(theta))),
-                predicted_residual_sway=float(rvr(np.array([1.0]))[0]), design_frequency=move.omega,
-                rope_length=move.rope_length, residual_vs_ratio=rvr, parameters=params, messages=msgs)
-
-
-METHODS = {"notch": plan_notch}
+                design_frequency=move.omega, rope_length=move.rope_length, parameters=params, messages=msgs,
+                **predictions)

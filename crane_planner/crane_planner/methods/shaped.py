@@ -9,14 +9,12 @@ trapezoid's residual times the shaper's V(r ω, ζ) (exact for the step profile)
 """
 from __future__ import annotations
 
-from functools import partial
-
 from crane_description import Crane
 
 from ..plan import Plan, PlanningError
 from ..profiles import StepProfile, convolve, trapezoid
 from ..request import Move1D, PlanRequest, resolve_move
-from ..shapers import SHAPER_NAMES, ImpulseSequence, build_shaper
+from ..shapers import ImpulseSequence, build_shaper
 from .common import plan_from_steps
 
 
@@ -43,7 +41,6 @@ def plan_shaped(request: PlanRequest, crane: Crane, shaper_name: str) -> Plan:
     if shaper_name.startswith("ei"):
         params["vibration_tolerance"] = request.vibration_tolerance
     return plan_from_steps(shaper_name, move, profile, request.dt, damping=request.damping, parameters=params,
-                           exact={"shaper": seq.to_dict()})
+                           exact={"shaper": seq.to_dict()}, extra_mode_shaper=shaper_name,
+                           vibration_tolerance=request.vibration_tolerance)
 
-
-METHODS = {name: partial(plan_shaped, shaper_name=name) for name in SHAPER_NAMES}

@@ -14,7 +14,7 @@ T_f = 2 τ_N + τ_c. Deceleration mirrors the acceleration: x''(t) = −x''(T_f 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from crane_description import Crane
@@ -74,6 +74,27 @@ class StaircaseMove:
         return step_profile(np.concatenate((tau, tf - tau)), np.concatenate((a, a)))
 
 
+#: relative distance from a whole number of periods within which τ_N of N = 1, 2 is snapped to k T
+SNAP_TOLERANCE = 1e-3
+
+
+def snap_accel_time(stairs: int, period: float, accel_time: float | None, accel_periods: float | None
+                    ) -> tuple[float | None, float | None, list[str]]:
+    """N = 1, 2 need τ_N = kT (000 Sec. 3): a τ_N (or k) within 0.1 % of a whole kT — e.g. the paper's rounded
+    2.1975 s for T = 2.19754 s — is snapped to kT with a note. Returns (accel_time, accel_periods, notes)."""
+    if int(stairs) > 2:
+        return accel_time, accel_periods, []
+    k = accel_periods if accel_periods is not None else (accel_time / period if accel_time else None)
+    if k is None:
+        return accel_time, accel_periods, []
+    kr = round(k)
+    if kr >= 1 and k != kr and abs(k - kr) <= SNAP_TOLERANCE * kr:
+        given = f"accel_time {accel_time:.6g} s" if accel_periods is None else f"accel_periods {k:.6g}"
+        return None, float(kr), [f"{given} snapped to {kr} T = {kr * period:.6g} s (N = {stairs} needs a whole "
+                                 f"number of periods)"]
+    return accel_time, accel_periods, []
+
+
 def stair_times(stairs: int, period: float, accel_time: float | None = None,
                 accel_periods: float | None = None) -> np.ndarray:
     """Equally spaced τ_i = i τ_N / N with 000's timing rules (see module docstring)."""
@@ -84,7 +105,7 @@ def stair_times(stairs: int, period: float, accel_time: float | None = None,
         k = accel_periods if accel_periods is not None else (accel_time / period if accel_time else 1.0)
         if abs(k - round(k)) > 1e-6 or round(k) < 1:
             raise PlanningError(f"accel_time: N = {n} stairs need τ_N = kT with integer k >= 1 "
-                                f"(T = {period:.4f} s), got k = {k:.6g} (000 Sec. 3)")
+                                f"(T = {period:.4f} s), got k = {k:.6g} ([hoang2014] Sec. 3); give accel_periods k")
         tau_n = round(k) * period
     else:
         if accel_time is not None:
@@ -173,8 +194,11 @@ def plan_staircase(request: PlanRequest, crane: Crane) -> Plan:
     """``staircase``: options stairs, constraint, accel_time (τ_N) or accel_periods (k),
     reduce_velocity_if_infeasible."""
     move = resolve_move(request, crane)
+    accel_time, accel_periods, notes = snap_accel_time(request.stairs, move.period, request.accel_time,
+                                                       request.accel_periods)
     sm = staircase_move(move.distance, move.omega, move.v_max, move.a_max, request.stairs, request.constraint,
-                        request.accel_time, request.accel_periods, request.reduce_velocity_if_infeasible)
+                        accel_time, accel_periods, request.reduce_velocity_if_infeasible)
+    sm = replace(sm, messages=tuple(notes) + sm.messages)
     st = sm.stairs
     exact = {"amplitudes": st.amplitudes.tolist(), "stair_times": st.times.tolist(),
              "levels_accel": st.levels.tolist(), "constraint_residuals": st.residuals}
@@ -182,7 +206,5 @@ def plan_staircase(request: PlanRequest, crane: Crane) -> Plan:
               "cruise_time": sm.cruise_time, "total_time": sm.total_time, "v_max": st.v_max, "a_max": move.a_max,
               "accel_distance": st.accel_distance}
     return plan_from_steps("staircase", move, sm.profile(), request.dt, parameters=params, messages=sm.messages,
-                           exact=exact)
+                           exact=exact, extra_mode_shaper=request.constraint)
 
-
-METHODS = {"staircase": plan_staircase}

@@ -15,7 +15,6 @@ def plan_trapezoid(request: PlanRequest, crane: Crane) -> Plan:
     tr = trapezoid(move.distance, move.v_max, move.a_max)
     params = {"v_max": move.v_max, "a_max": move.a_max, "accel_time": tr.accel_time,
               "cruise_time": tr.cruise_time, "peak_velocity": tr.peak_velocity}
-    return plan_from_steps("trapezoid", move, tr.steps(), request.dt, damping=request.damping, parameters=params)
+    return plan_from_steps("trapezoid", move, tr.steps(), request.dt, damping=request.damping, parameters=params,
+                           extra_mode_shaper=None)
 
-
-METHODS = {"trapezoid": plan_trapezoid}

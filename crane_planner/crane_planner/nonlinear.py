@@ -1,0 +1,147 @@
+"""Predictions on the crane's nonlinear model, and refinement of a plan's timing on it.
+
+The plan's sampled axis accelerations (zero-order hold, as a drive applies them) run through crane_sim's
+compiled plant (:func:`crane_sim.offline.run_acceleration_profile`): ``planar`` for one travel axis,
+``gantry_3d`` when the bridge moves, ``planar_hoist`` when the rope length changes, ``double_pendulum`` for a
+hook block + load. The residual is crane_sim's metric: the largest |sway| over three periods (first mode, final
+rope length) after the move; sway is the magnitude over x and y.
+
+Refinement (``refine_nonlinear``): the large-amplitude pendulum swings slower than sqrt(g/l) (ω(θ0) ≈
+ω(1 − θ0²/16)), so a plan designed on the linear model leaves a residual that grows with the peak sway. The
+plan is re-designed for the frequencies s·ω_i with one scale s, chosen on the nonlinear model: a batch of
+candidate s is simulated at once, the residual's V-shaped minimum is located by a line fit on each side, and
+the best of the candidates and the fitted minimum is kept (only when it beats s = 1).
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import replace
+from typing import Any, Callable
+
+import numpy as np
+from crane_description import Crane
+
+from .plan import Plan
+
+#: physics step of the predictions (crane_sim's default RK4 step)
+PHYSICS_DT = 1e-3
+
+
+#: the longest plan (s) and the coarsest sampling (s) the nonlinear prediction simulates
+MAX_DURATION_S, MAX_SAMPLE_PERIOD_S = 600.0, 0.1
+
+
+def cannot_simulate(plan: Plan) -> str:
+    """Why ``plan`` is not simulated ("" when it is): very long plans or very coarse samples."""
+    if plan.duration > MAX_DURATION_S:
+        return f"the plan lasts {plan.duration:.4g} s (> {MAX_DURATION_S:g} s)"
+    if plan.dt > MAX_SAMPLE_PERIOD_S or plan.dt <= 0.0:
+        return f"sample period {plan.dt:.4g} s is not in (0, {MAX_SAMPLE_PERIOD_S:g}] s"
+    return ""
+
+
+def sim_model(plan: Plan, crane: Crane) -> str:
+    if crane.hook is not None:
+        return "double_pendulum"
+    if "hoist" in plan.axes:
+        return "planar_hoist"
+    if "bridge" in plan.axes:
+        return "gantry_3d"
+    return "planar"
+
+
+def _inputs(plans: list[Plan]) -> tuple[np.ndarray, dict[str, np.ndarray], float]:
+    dt = plans[0].dt
+    k = max(2, max(len(next(iter(p.axes.values())).t) for p in plans))
+    names = sorted({a for p in plans for a in p.axes})
+    acc = {a: np.zeros((len(plans), k)) for a in names}
+    for i, p in enumerate(plans):
+        for a, ax in p.axes.items():
+            acc[a][i, :len(ax.acceleration)] = ax.acceleration
+    return np.arange(k) * dt, acc, dt
+
+
+def simulate_plans(plans: list[Plan], crane: Crane, physics_dt: float = PHYSICS_DT,
+                   rope_length: float | None = None) -> list[dict[str, Any]]:
+    """Nonlinear max and residual sway of plans that share the sampling period, model and start rope length
+    ``rope_length`` (default the first plan's design length; one batched integration). One dict per plan."""
+    from crane_sim.offline import run_acceleration_profile  # noqa: PLC0415 (crane_sim only when predicting)
+
+    t0 = time.perf_counter()
+    length = plans[0].rope_length if rope_length is None else rope_length
+    model = sim_model(plans[0], crane)
+    t, acc, dt = _inputs(plans)
+    if "hoist" in acc:
+        l_end = min(float(p.axes["hoist"].position[-1]) if "hoist" in p.axes else p.rope_length for p in plans)
+    else:
+        l_end = length
+    if crane.hook is not None and "hoist" not in acc:
+        from crane_description import double_pendulum_modes  # noqa: PLC0415
+
+        w_end = double_pendulum_modes(crane.hook.mass, crane.payload.mass, l_end, crane.hook.sling_length,
+                                      crane.gravity)[0]
+    else:
+        w_end = math.sqrt(crane.gravity / l_end)
+    extra = 3.0 * 2.0 * math.pi / w_end + 2.0 * dt
+    step = physics_dt if dt >= physics_dt else dt
+    if dt > step:
+        step = dt / max(1, round(dt / step))
+    single = len(plans) == 1
+    spec = {a: (v[0] if single else v) for a, v in acc.items()}
+    res = run_acceleration_profile(crane, t, spec, model=model, rope_length=length,
+                                   physics_dt=step, interpolation="zoh", extra_time=extra)
+    out = []
+    for i in range(len(plans)):
+        sel = (lambda a: float(np.atleast_1d(a)[0])) if single else (lambda a, i=i: float(a[i]))
+        row = {"model": model, "physics_dt": step, "max_sway": sel(res.max_sway(during_move=True)),
+               "residual_sway": sel(res.residual_sway())}
+        if res.has_load_pendulum:
+            row["load_max_sway"] = sel(res.max_sway(load=True, during_move=True))
+            row["load_residual_sway"] = sel(res.residual_sway(load=True))
+        out.append(row)
+    ms = 1e3 * (time.perf_counter() - t0)
+    for row in out:
+        row["compute_ms"] = ms
+    return out
+
+
+def worst(row: dict[str, Any]) -> float:
+    return max(row["residual_sway"], row.get("load_residual_sway", 0.0))
+
+
+def with_nonlinear(plan: Plan, crane: Crane, rope_length: float | None = None) -> Plan:
+    """``plan`` with its nonlinear predictions, simulated at ``rope_length`` (default its design length)."""
+    return replace(plan, nonlinear=simulate_plans([plan], crane, rope_length=rope_length)[0])
+
+
+def refine(replan: Callable[[float], Plan], crane: Crane, base: Plan, tolerance: float | None = None,
+           span: float = 0.04, points: int = 9) -> tuple[Plan, dict[str, Any]]:
+    """Re-design with frequency scale s (``replan(s)``) so the nonlinear residual is smallest; returns
+    (plan with its ``nonlinear`` predictions, refinement report)."""
+    t0 = time.perf_counter()
+    nominal = simulate_plans([base], crane)[0]
+    if tolerance is not None and worst(nominal) <= tolerance:
+        return replace(base, nonlinear=nominal), {"scale": 1.0, "evaluations": 1, "skipped": "within tolerance"}
+    scales = np.linspace(1.0 - span, 1.0 + span / 4.0, points)
+    cands = [replan(float(s)) for s in scales]
+    same = [c for c in cands if c.dt == base.dt]
+    rows = simulate_plans(same, crane) if len(same) == len(cands) else [simulate_plans([c], crane)[0] for c in cands]
+    r = np.array([worst(x) for x in rows])
+    i = int(np.argmin(r))
+    best_s, best_plan, best_row = float(scales[i]), cands[i], rows[i]
+    if 0 < i < len(scales) - 1:  # V-shaped minimum: intersect the lines through the neighbours on each side
+        (s0, s1, s2), (r0, r1, r2) = scales[i - 1:i + 2], r[i - 1:i + 2]
+        left, right = (r1 - r0) / (s1 - s0), (r2 - r1) / (s2 - s1)
+        if left < 0 < right:
+            s_star = (r2 - r0 + left * s0 - right * s2) / (left - right)
+            if s0 < s_star < s2:
+                p = replan(float(s_star))
+                row = simulate_plans([p], crane)[0]
+                if worst(row) < worst(best_row):
+                    best_s, best_plan, best_row = float(s_star), p, row
+    if worst(best_row) >= worst(nominal):
+        best_s, best_plan, best_row = 1.0, base, nominal
+    report = {"scale": best_s, "evaluations": len(scales) + 2, "nominal_residual": worst(nominal),
+              "refined_residual": worst(best_row), "compute_ms": 1e3 * (time.perf_counter() - t0)}
+    return replace(best_plan, nonlinear=best_row), report
