@@ -94,14 +94,25 @@ class Estimator:
         self.good_since: float | None = None
         self.timed_out = False
         self.nis_sum, self.nis_n = 0.0, 0
+        self._pending: list[tuple[float, list, list]] = []
 
     # ---- inputs ------------------------------------------------------------------------------------------
     def joints(self, stamp: float, names, positions) -> None:
+        """A joint reading (stamp s, names, positions m). Readings are applied in stamp order up to the
+        measurement time of the IMU sample being processed, so the result does not depend on whether a
+        joint_states message arrives before or after the IMU messages of the same step."""
         if not math.isfinite(stamp) or not all(math.isfinite(float(p)) for p in positions):
             self.counts["joints_non_finite"] += 1
             return
-        self.tracker.update(stamp, list(names), list(positions))
+        self._pending.append((stamp, list(names), [float(p) for p in positions]))
+        self._pending.sort(key=lambda r: r[0])
+
+    def _apply_joints(self, t: float) -> None:
+        while self._pending and self._pending[0][0] <= t + 1e-9:
+            stamp, names, positions = self._pending.pop(0)
+            self.tracker.update(stamp, names, positions)
         if self.pend is not None:
+            stamp = t
             rope = self.tracker.rope(stamp)
             if rope is not None and rope[0] > 0.05:
                 self.pend.rope_length, self.pend.rope_rate = rope
@@ -140,6 +151,7 @@ class Estimator:
         self.last_stamp = stamp
         self.t = t_meas
         self.counts["processed"] += 1
+        self._apply_joints(t_meas)
         gv = self._noise(cfg.gyro_noise, gyro_cov, cfg.pendulum.gyro_noise)
         av = self._noise(cfg.accel_noise, accel_cov, cfg.pendulum.accel_noise)
         if self.pend is not None:
@@ -198,6 +210,7 @@ class Estimator:
             self.counts["timeouts"] += 1
         self.timed_out = True
         t_meas = now - self.cfg.latency_s
+        self._apply_joints(t_meas)
         dt = t_meas - (self.t or t_meas)
         if self.pend is not None:
             a = self._accel(t_meas)

@@ -1,0 +1,152 @@
+"""``estimator_node`` — thin ROS adapter over :class:`crane_estimator.core.Estimator`.
+
+Subscribes (namespace /crane) ``hook/imu`` (sensor_msgs/Imu) and ``joint_states`` (sensor_msgs/JointState,
+transient-local like sim_node's); publishes ``sway`` (crane_msgs/SwayEstimate) once per accepted IMU sample,
+stamped with the IMU stamp and published from the IMU callback (lockstep runs stay deterministic), and health
+on ``/diagnostics``. IMU silence longer than imu_timeout_s (in message time, measured by joint_states stamps, or
+in wall time) publishes an invalid estimate with a growing covariance and a warning.
+"""
+from __future__ import annotations
+
+import math
+import time
+
+from crane_description import load
+from crane_description.ros_params import declare_parameters, run_node
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import Imu, JointState
+
+from crane_msgs.msg import SwayEstimate
+
+from .core import Estimate, Estimator, config_for_crane
+from .params import PARAMS
+
+STATE_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+def _sec(stamp) -> float:
+    return stamp.sec + stamp.nanosec * 1e-9
+
+
+def _stamp_msg(msg: SwayEstimate, t: float) -> None:
+    ns = int(round(t * 1e9))
+    msg.header.stamp.sec, msg.header.stamp.nanosec = ns // 1_000_000_000, ns % 1_000_000_000
+
+
+class EstimatorNode(Node):
+    def __init__(self) -> None:
+        super().__init__("estimator_node", namespace="crane")
+        p = declare_parameters(self, PARAMS)
+        try:
+            crane = load(p["crane"])
+        except ValueError as exc:
+            raise ValueError(f"crane: {exc}") from None
+        latency = p["imu_latency_s"] if p["imu_latency_s"] >= 0 else 1.0 / crane.imu.rate
+        cfg = config_for_crane(crane, method=p["method"], adaptive=p["adaptive"], gate=p["gate"],
+                               quaternion_accel_std=p["quaternion_accel_std"], latency_s=latency,
+                               imu_timeout_s=p["imu_timeout_s"], accel_source=p["accel_source"],
+                               converge_time_s=p["converge_time_s"], gyro_noise=p["gyro_noise"],
+                               accel_noise=p["accel_noise"])
+        from dataclasses import replace
+
+        cfg = replace(cfg, frame_id=p["frame_id"] or crane.imu.frame_id,
+                      tracker=replace(cfg.tracker, encoder_resolution=p["encoder_resolution"]))
+        self.est = Estimator(cfg)
+        self.crane_name = p["crane"]
+        self.timeout_s = p["imu_timeout_s"]
+        self.published = 0
+        self.received = 0
+        self._last_wall = None
+        self._rate_t0, self._rate_n0 = time.monotonic(), 0
+        self.sway_pub = self.create_publisher(SwayEstimate, "sway", 100)
+        self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        self.create_subscription(Imu, "hook/imu", self._on_imu, 1000)
+        self.create_subscription(JointState, "joint_states", self._on_joints, STATE_QOS)
+        self.create_timer(p["diagnostics_period_s"], self._diagnostics)
+        self.create_timer(min(0.05, self.timeout_s / 2), self._watchdog)
+        self.get_logger().info(f"crane '{crane.name}', method '{cfg.method}', "
+                               f"{'double' if cfg.pendulum.double else 'single'} pendulum, latency {latency} s")
+
+    def _on_imu(self, m: Imu) -> None:
+        self.received += 1
+        a, w = m.linear_acceleration, m.angular_velocity
+        e = self.est.imu(_sec(m.header.stamp), (a.x, a.y, a.z), (w.x, w.y, w.z), m.header.frame_id,
+                         list(m.linear_acceleration_covariance), list(m.angular_velocity_covariance))
+        if e is None:
+            self.get_logger().warning(f"imu sample rejected ({self._rejected_text()})", throttle_duration_sec=1.0)
+            return
+        self._last_wall = time.monotonic()
+        self._publish(e)
+
+    def _on_joints(self, m: JointState) -> None:
+        t = _sec(m.header.stamp)
+        if len(m.position) != len(m.name):
+            self.est.counts["joints_malformed"] += 1
+            return
+        self.est.joints(t, m.name, m.position)
+        self._check(t)
+
+    def _watchdog(self) -> None:
+        if self._last_wall is None or self.est.last_stamp is None:
+            return
+        silent = time.monotonic() - self._last_wall
+        if silent > self.timeout_s:
+            self._check(self.est.last_stamp + silent)
+
+    def _check(self, now: float) -> None:
+        e = self.est.check_timeout(now)
+        if e is not None:
+            self.get_logger().warning(f"{e.status}: estimate invalid", throttle_duration_sec=1.0)
+            self._publish(e)
+
+    def _publish(self, e: Estimate) -> None:
+        msg = SwayEstimate()
+        _stamp_msg(msg, e.stamp)
+        msg.header.frame_id = self.est.cfg.frame_id
+        msg.sway_x, msg.sway_y = float(e.sway[0]), float(e.sway[1])
+        msg.sway_x_rate, msg.sway_y_rate = float(e.rate[0]), float(e.rate[1])
+        msg.covariance = [float(v) for v in e.covariance.ravel()]
+        msg.rope_length, msg.natural_frequency = e.rope_length, e.natural_frequency
+        msg.valid, msg.status = bool(e.valid), e.status
+        self.sway_pub.publish(msg)
+        self.published += 1
+
+    def _rejected_text(self) -> str:
+        c = self.est.counts
+        keys = ("non_finite", "stamp_backwards", "stamp_repeated", "wrong_frame")
+        return ", ".join(f"{k} {c[k]}" for k in keys if c[k])
+
+    def _diagnostics(self) -> None:
+        c = self.est.counts
+        now = time.monotonic()
+        rate = (c["processed"] - self._rate_n0) / max(now - self._rate_t0, 1e-9)
+        self._rate_t0, self._rate_n0 = now, c["processed"]
+        st = DiagnosticStatus(name="crane_estimator: estimator_node", hardware_id=self.crane_name)
+        rejected = sum(c[k] for k in ("non_finite", "stamp_backwards", "stamp_repeated", "wrong_frame"))
+        state = "no data" if self.est.last_stamp is None else ("imu timeout" if self.est.timed_out else "running")
+        st.level = DiagnosticStatus.OK if state == "running" and not rejected else DiagnosticStatus.WARN
+        st.message = state if not rejected or state != "running" else "running, rejected samples"
+        nis = self.est.mean_nis()
+        self.est.reset_stats()
+        values = [("state", state), ("method", self.est.cfg.method), ("update_rate_hz", f"{rate:.1f}"),
+                  ("mean_nis", f"{nis:.3f}"), ("received", self.received), ("processed", c["processed"]),
+                  ("published", self.published), ("rejected_samples", rejected),
+                  ("rejected_outliers", c["rejected_outliers"]), ("timeouts", c["timeouts"])]
+        values += [(k, c[k]) for k in ("non_finite", "stamp_backwards", "stamp_repeated", "wrong_frame",
+                                       "missing_covariance", "joints_non_finite", "joints_malformed")]
+        st.values = [KeyValue(key=k, value=str(v)) for k, v in values]
+        arr = DiagnosticArray(status=[st])
+        arr.header.stamp = self.get_clock().now().to_msg()
+        self.diag_pub.publish(arr)
+
+
+def main(argv: list[str] | None = None) -> int:
+    return run_node(PARAMS, EstimatorNode, argv, executor="events")
+
+
+if __name__ == "__main__":
+    import sys
+
+    sys.exit(main())

@@ -1,0 +1,32 @@
+"""estimator_node's parameter table (ROS-free, so the docs test can read it without rclpy)."""
+from __future__ import annotations
+
+from crane_description.params import Param, ParamTable
+
+from .core import ACCEL_SOURCES, METHODS
+
+PARAMS = ParamTable("estimator_node", "hook sway angle and rate from hook/imu and joint_states, published on sway", [
+    Param("method", "pendulum", "estimator: pendulum (model-based EKF) | quaternion ([imu2020] eqs 18-19)",
+          choices=METHODS),
+    Param("crane", "hoang_lab", "crane description name (name or name:variant): rope, hook block, IMU mount"),
+    Param("frame_id", "", "expected hook/imu frame_id ('' = the crane's imu.frame_id); other frames are rejected"),
+    Param("accel_source", "joints", "suspension-point acceleration: joints (encoder tracker) | none (zero)",
+          choices=ACCEL_SOURCES),
+    Param("adaptive", False, "estimate the natural frequency online (single pendulum cranes)"),
+    Param("gyro_noise", 0.0, "gyro noise std per sample; 0 = from the message covariance, else the IMU class",
+          unit="rad/s", min=0.0),
+    Param("accel_noise", 0.0, "accelerometer noise std per sample; 0 = from the message covariance, else the "
+          "IMU class", unit="m/s^2", min=0.0),
+    Param("quaternion_accel_std", 0.5, "quaternion: std of the gravity-only accelerometer model", unit="m/s^2",
+          min=0.0, min_inclusive=False),
+    Param("gate", 5.0, "Mahalanobis gate of each innovation (0 = off)", unit="sigma", min=0.0),
+    Param("imu_latency_s", -1.0, "IMU output delay predicted across (-1 = one sample at the crane's imu.rate)",
+          unit="s", min=-1.0, max=1.0),
+    Param("imu_timeout_s", 0.2, "IMU silence before the estimate is invalid", unit="s", min=0.0,
+          min_inclusive=False),
+    Param("converge_time_s", 1.0, "good IMU time before valid = true", unit="s", min=0.0),
+    Param("encoder_resolution", 1e-4, "joint encoder resolution (measurement noise of the axis tracker)",
+          unit="m", min=0.0, min_inclusive=False),
+    Param("diagnostics_period_s", 1.0, "period of the /diagnostics report", unit="s", min=0.0,
+          min_inclusive=False),
+])
