@@ -6,6 +6,8 @@ PACKAGE = "crane_bringup"
 EXECUTABLES = {
     "topic_echo": "crane_bringup.topic_tools:echo_main",
     "topic_pub": "crane_bringup.topic_tools:pub_main",
+    "record": "crane_bringup.record:main",
+    "compare": "crane_bringup.compare:main",
 }
 
 setup(

@@ -1,0 +1,154 @@
+"""``record`` — the recorder node: raw (serialized) subscriptions into a rosbag2 directory with one MCAP file.
+
+    ./crane run crane_bringup record --ros-args -p output:=bags/my_run -p regex:='^/crane/'
+
+Topics are selected by name (``topics``) or regular expression (``regex``), minus ``exclude``; new topics are
+discovered every ``discovery_period_s``. Each topic's QoS follows its publishers (reliable only when every
+publisher is; transient-local when every publisher offers it and ``durability`` is ``auto``). SIGINT/SIGTERM
+finalize the bag (summary, index, metadata.yaml); after SIGKILL every chunk flushed so far (at least every
+``flush_interval_s``) stays readable (:func:`crane_bringup.bagio.reindex` restores the index).
+"""
+from __future__ import annotations
+
+import json
+import re
+import sys
+import time
+from datetime import datetime
+from pathlib import Path
+
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from crane_description.ros_params import declare_parameters, run_node
+
+from . import msgdefs
+from .bagio import BagWriter
+from .msgconv import get_interface
+from .params import RECORD_PARAMS
+
+
+def _hidden(name: str) -> bool:
+    return any(part.startswith("_") for part in name.split("/") if part)
+
+
+class RecorderNode(Node):
+    def __init__(self) -> None:
+        super().__init__("recorder")
+        p = declare_parameters(self, RECORD_PARAMS)
+        self.names = {t.strip() for t in p["topics"].split(",") if t.strip()}
+        try:
+            self.regex = re.compile(p["regex"]) if p["regex"] else None
+        except re.error as exc:
+            raise ValueError(f"regex: {exc}") from None
+        try:
+            self.exclude = re.compile(p["exclude"]) if p["exclude"] else None
+        except re.error as exc:
+            raise ValueError(f"exclude: {exc}") from None
+        run_info = {}
+        if p["run_info"]:
+            try:
+                run_info = json.loads(p["run_info"])
+            except json.JSONDecodeError as exc:
+                raise ValueError(f"run_info: not JSON: {exc}") from None
+            if not isinstance(run_info, dict):
+                raise ValueError("run_info: must be a JSON object")
+        output = p["output"] or f"bags/rosbag2_{datetime.now():%Y_%m_%d-%H_%M_%S}"
+        self.p = p
+        try:
+            self.bag = BagWriter(output, compression=p["compression"], chunk_size=p["chunk_size"],
+                                 flush_interval_s=p["flush_interval_s"], run_info=run_info)
+        except (FileExistsError, OSError) as exc:
+            raise ValueError(f"output: {exc}") from None
+        self.subs = {}
+        self.skipped: set[str] = set()
+        self._closed = False
+        self.create_timer(p["discovery_period_s"], self._discover)
+        self.create_timer(p["flush_interval_s"], self._flush)
+        self.get_logger().info(f"recording into {Path(output).resolve()}")
+        self._discover()
+
+    def _selected(self, name: str) -> bool:
+        if self.exclude is not None and self.exclude.search(name):
+            return False
+        if _hidden(name) and not self.p["include_hidden"]:
+            return False
+        if name in self.names:
+            return True
+        if self.regex is not None:
+            return bool(self.regex.search(name))
+        return not self.names  # nothing named, no regex: every topic
+
+    def _qos(self, name: str) -> tuple[QoSProfile, list[dict]] | None:
+        pubs = self.get_publishers_info_by_topic(name)
+        if not pubs:
+            return None
+        reliable = all(i.qos_profile.reliability == ReliabilityPolicy.RELIABLE for i in pubs)
+        latched = all(i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for i in pubs)
+        mode = self.p["durability"]
+        durable = latched if mode == "auto" else mode == "transient_local"
+        qos = QoSProfile(depth=self.p["depth"], history=HistoryPolicy.KEEP_LAST,
+                         reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL if durable else DurabilityPolicy.VOLATILE)
+        offered = [{"reliability": "reliable" if i.qos_profile.reliability == ReliabilityPolicy.RELIABLE
+                    else "best_effort",
+                    "durability": "transient_local" if i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL
+                    else "volatile", "depth": i.qos_profile.depth} for i in pubs]
+        return qos, offered
+
+    def _discover(self) -> None:
+        for name, types in self.get_topic_names_and_types():
+            if name in self.subs or name in self.skipped or not self._selected(name):
+                continue
+            msgtype = types[0]
+            if not msgdefs.known(msgtype):
+                self.skipped.add(name)
+                self.get_logger().warning(f"not recording {name}: type {msgtype} has no definition here")
+                continue
+            qos = self._qos(name)
+            if qos is None:
+                continue  # no publisher yet: its QoS is unknown
+            profile, offered = qos
+            try:
+                msg_class = _import_type(msgtype)
+            except (ImportError, AttributeError, ValueError) as exc:
+                self.skipped.add(name)
+                self.get_logger().warning(f"not recording {name}: {exc}")
+                continue
+            self.bag.add_topic(name, msgtype, offered)
+            self.subs[name] = self.create_subscription(
+                msg_class, name, lambda data, topic=name: self._on_message(topic, data), profile, raw=True)
+            self.get_logger().info(f"recording {name} [{msgtype}] ({profile.reliability.name.lower()}, "
+                                   f"{profile.durability.name.lower()})")
+
+    def _on_message(self, topic: str, data: bytes) -> None:
+        if not self._closed:
+            self.bag.write(topic, data, self.get_clock().now().nanoseconds)
+
+    def _flush(self) -> None:
+        if not self._closed:
+            self.bag.flush()
+
+    def close(self) -> None:
+        if self._closed:
+            return
+        self._closed = True
+        self.bag.close()
+        counts = ", ".join(f"{k}={v}" for k, v in self.bag.counts().items())
+        print(f"recorder: wrote {self.bag.message_count} messages to {self.bag.path}: {counts}", flush=True)
+
+    def destroy_node(self) -> None:
+        self.close()
+        super().destroy_node()
+
+
+def _import_type(msgtype: str):
+    return get_interface(msgdefs.normalize(msgtype))
+
+
+def main(argv: list[str] | None = None) -> int:
+    return run_node(RECORD_PARAMS, RecorderNode, argv, executor="single")
+
+
+if __name__ == "__main__":
+    sys.exit(main())

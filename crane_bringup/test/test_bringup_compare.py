@@ -1,0 +1,128 @@
+"""``compare`` on bags written from the offline simulator (crane_sim.offline) of planned moves: the metrics it
+reads back from the bag equal the simulator's own (crane_sim.metrics via SimResult), the estimator error equals
+a known injected offset, the rigid-body reference is D/v + v/a, and the CLI writes JSON, CSV and plots."""
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from crane_description import load
+from crane_planner.api import plan_linear
+from crane_planner.request import PlanRequest
+from crane_sim.offline import run_acceleration_profile
+
+from crane_bringup import bagio, msgdefs
+from crane_bringup.compare import compare
+from crane_bringup.runs import load_run
+from crane_bringup.run_metrics import metrics, settle_time
+
+DT = 0.01
+EST_OFFSET = 1e-3  # rad added to the recorded truth as the "estimate"
+
+
+def _write_bag(path, method, distance=2.0, rope_length=None):
+    crane = load("hoang_lab")
+    p = plan_linear(PlanRequest.move(distance, method=method, dt=DT), crane)
+    ax = p.axes["trolley"]
+    res = run_acceleration_profile(crane, ax.t, ax.acceleration, extra_time=3 * 2.2 * 1.2 + 1.0, interpolation="zoh",
+                                   rope_length=rope_length)
+    ts = msgdefs.typestore()
+    T = ts.types
+    Time, Header = T["builtin_interfaces/msg/Time"], T["std_msgs/msg/Header"]
+
+    def hdr(t):
+        ns = int(round(t * 1e9))
+        return Header(stamp=Time(sec=ns // 10**9, nanosec=ns % 10**9), frame_id="world")
+
+    w = bagio.BagWriter(path, run_info={"run": method, "crane": "hoang_lab", "method": method, "start": 0.0,
+                                        "goal": distance, "move_start": 0.0, "plan_duration": p.duration,
+                                        "v_max": 0.5, "a_max": 1.0, "position_tolerance": 0.005,
+                                        "design_rope_length": 1.2})
+    for name, typ in (("/crane/state_truth", "crane_msgs/msg/CraneState"), ("/crane/sway", "crane_msgs/msg/SwayEstimate"),
+                      ("/crane/cmd", "crane_msgs/msg/AxisCommand")):
+        w.add_topic(name, typ)
+    accel = np.where(res.t < ax.t[-1] + DT / 2, ax.acceleration[np.minimum(np.searchsorted(ax.t, res.t - 1e-9), ax.t.size - 1)], 0.0)
+    for k, t in enumerate(res.t):
+        st = T["crane_msgs/msg/CraneState"](
+            header=hdr(t), trolley=float(res.trolley[k]), trolley_velocity=float(res.trolley_velocity[k]),
+            bridge=0.0, bridge_velocity=0.0, rope_length=float(res.rope_length[k]), rope_rate=0.0,
+            sway_x=float(res.sway_x[k]), sway_y=0.0, sway_x_rate=float(res.sway_x_rate[k]), sway_y_rate=0.0,
+            has_load_pendulum=False, load_sway_x=0.0, load_sway_y=0.0, load_sway_x_rate=0.0,
+            load_sway_y_rate=0.0, twist=0.0, payload_mass=0.85)
+        w.write("/crane/state_truth", msgdefs.serialize(st, "crane_msgs/msg/CraneState"), k * 1000)
+        est = T["crane_msgs/msg/SwayEstimate"](
+            header=hdr(t), sway_x=float(res.sway_x[k]) + EST_OFFSET, sway_y=0.0,
+            sway_x_rate=float(res.sway_x_rate[k]), sway_y_rate=0.0, covariance=np.zeros(16), rope_length=1.2,
+            natural_frequency=2.86, valid=True, status="")
+        w.write("/crane/sway", msgdefs.serialize(est, "crane_msgs/msg/SwayEstimate"), k * 1000 + 1)
+        cmd = T["crane_msgs/msg/AxisCommand"](header=hdr(t), mode=1, trolley=float(accel[k]), bridge=0.0, hoist=0.0)
+        w.write("/crane/cmd", msgdefs.serialize(cmd, "crane_msgs/msg/AxisCommand"), k * 1000 + 2)
+    w.close()
+    return p, res, accel
+
+
+@pytest.fixture(scope="module")
+def bags(tmp_path_factory):
+    root = tmp_path_factory.mktemp("bags")
+    out = {}
+    for method in ("zv", "trapezoid"):
+        out[method] = (root / method, *_write_bag(root / method, method))
+    return out
+
+
+@pytest.mark.parametrize("method", ["zv", "trapezoid"])
+def test_metrics_from_the_bag_equal_the_simulators(bags, method):
+    path, plan, res, accel = bags[method]
+    m = metrics(load_run(path))
+    assert m["residual_sway"] == pytest.approx(math.degrees(float(res.residual_sway("x"))), rel=1e-9)
+    assert m["max_sway"] == pytest.approx(math.degrees(float(res.max_sway("x"))), rel=1e-9)
+    # rigid-body minimum for 2 m at 0.5 m/s, 1 m/s²: D/v + v/a = 4.5 s
+    assert m["rigid_body_time"] == pytest.approx(2.0 / 0.5 + 0.5 / 1.0)
+    assert m["est_rms"] == pytest.approx(math.degrees(EST_OFFSET), rel=1e-6)
+    assert m["est_max"] == pytest.approx(math.degrees(EST_OFFSET), rel=1e-6)
+    assert m["peak_command"] == pytest.approx(float(np.max(np.abs(accel))))
+    assert m["effort"] == pytest.approx(float(np.sum(accel**2) * DT), rel=1e-6)
+    # the kinematic move ends at the goal at the plan's end: settled within the tolerance before it
+    assert m["move_time"] <= plan.duration + DT
+    assert m["time_ratio"] == pytest.approx(m["move_time"] / 4.5)
+
+
+def test_zv_cuts_the_residual_far_below_the_unshaped_trapezoid(bags):
+    zv = metrics(load_run(bags["zv"][0]))["residual_sway"]
+    trap = metrics(load_run(bags["trapezoid"][0]))["residual_sway"]
+    assert zv < trap / 10
+
+
+def test_settle_time_is_the_last_entry_into_the_band():
+    t = np.arange(10.0)
+    x = np.array([0, 0.5, 0.99, 1.2, 1.0, 1.001, 0.999, 1.0, 1.0, 1.0])
+    assert settle_time(t, x, 1.0, 0.005, 0.0) == 4.0
+    assert math.isnan(settle_time(t, np.append(x[:-1], 2.0), 1.0, 0.005, 0.0))
+
+
+def test_reference_rows_and_best_marks(bags):
+    _, rows = compare([str(bags["zv"][0]), str(bags["trapezoid"][0])])
+    refs = [r for r in rows if r.get("reference")]
+    assert refs[0]["move_time"] == pytest.approx(4.5)
+    # the zero-residual time-optimal move is never faster than the rigid body, and no slower than ZV
+    opt = [r for r in refs if r["run"].startswith("time-optimal")]
+    zv_time = [r for r in rows if r["run"] == "zv"][0]["move_time"]
+    assert opt and 4.5 <= opt[0]["move_time"] <= zv_time + 1e-6
+
+
+def test_cli_json_csv_plots_and_bad_input(bags, tmp_path):
+    exe = [sys.executable, "-c", "import sys; from crane_bringup.compare import main; sys.exit(main())"]
+    out = subprocess.run(exe + [str(bags["zv"][0]), str(bags["trapezoid"][0]), "--json", "--csv",
+                                str(tmp_path / "new" / "m.csv"), "--plot", str(tmp_path / "plots")],
+                         capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    rows = json.loads(out.stdout)
+    assert {r["run"] for r in rows} >= {"zv", "trapezoid", "rigid-body minimum"}
+    assert (tmp_path / "new" / "m.csv").read_text().count("\n") == len(rows) + 1
+    for f in ("sway.png", "trolley.png", "command.png", "estimate.png"):
+        assert (tmp_path / "plots" / f).stat().st_size > 1000
+    bad = subprocess.run(exe + [str(tmp_path / "nope")], capture_output=True, text=True, timeout=60)
+    assert bad.returncode == 2 and "no bag" in bad.stderr and "Traceback" not in bad.stderr
