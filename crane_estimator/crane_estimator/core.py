@@ -56,7 +56,7 @@ def config_for_crane(crane: Crane, **changes) -> EstimatorConfig:
                           double=hook is not None, hook_mass=hook.mass if hook else 0.0,
                           load_mass=crane.payload.mass, sling_length=hook.sling_length if hook else 0.5,
                           adaptive=adaptive and hook is None, gyro_noise=gyro, accel_noise=acc,
-                          gate=changes.pop("gate", 5.0))
+                          gate=changes.pop("gate", 20.0))
     quat = QuaternionConfig(gravity=crane.gravity, gyro_noise=gyro,
                             accel_std=changes.pop("quaternion_accel_std", 0.5))
     return EstimatorConfig(frame_id=crane.imu.frame_id, pendulum=pend, quaternion=quat,

@@ -58,7 +58,8 @@ class PendulumConfig:
     initial_rate_std: float = 0.05  #: rad/s
     initial_bias_std: float = 0.005  #: rad/s
     initial_kappa_std: float = 0.3  #: 1
-    gate: float = 5.0  #: Mahalanobis gate (sigmas) of each scalar innovation; 0 = off
+    gate: float = 20.0  #: Mahalanobis gate (sigmas) of each scalar innovation; 0 = off
+    gate_recovery: int = 3  #: after this many consecutive rejections of one measurement, accept it (model off)
 
 
 class PendulumEKF:
@@ -93,6 +94,7 @@ class PendulumEKF:
         self.P = np.broadcast_to(np.diag(d**2), (2, n, n)).copy()
         self.last_nis = np.zeros(2)
         self.rejected = 0
+        self._streak = np.zeros((2, 2), dtype=int)  # consecutive rejections per (measurement, plane)
 
     # ---- model -------------------------------------------------------------------------------------------
     def _accel(self, x: np.ndarray, a: np.ndarray) -> np.ndarray:
@@ -179,8 +181,13 @@ class PendulumEKF:
         Q[:, self.i_bias, self.i_bias] = c.gyro_bias_walk**2 * dt
         self.P = F @ self.P @ F.transpose(0, 2, 1) + Q
 
-    def _scalar_update(self, z: np.ndarray, zhat: np.ndarray, H: np.ndarray, r: float, use: np.ndarray) -> np.ndarray:
-        """Sequential scalar update on both planes; H (2, n). Returns the per-plane NIS (0 where not used)."""
+    def _scalar_update(self, z: np.ndarray, zhat: np.ndarray, H: np.ndarray, r: float, use: np.ndarray,
+                       kind: int = 0) -> np.ndarray:
+        """Sequential scalar update on both planes; H (2, n). Returns the per-plane NIS (0 where not used).
+
+        Gate: an innovation beyond ``gate`` sigmas is dropped as an outlier unless it is the
+        ``gate_recovery``-th in a row (then the model, e.g. a lagging suspension acceleration, is what is off,
+        and the measurement is taken)."""
         PH = np.einsum("pij,pj->pi", self.P, H)
         S = np.einsum("pi,pi->p", H, PH) + r
         y = z - zhat
@@ -189,6 +196,9 @@ class PendulumEKF:
         ok = use & np.isfinite(y)
         if gate > 0:
             bad = ok & (nis > gate * gate)
+            streak = self._streak[kind]
+            streak[:] = np.where(bad, streak + 1, 0)
+            bad &= streak < self.cfg.gate_recovery
             self.rejected += int(bad.sum())
             ok = ok & ~bad
         K = PH / S[:, None] * ok[:, None]
@@ -215,7 +225,7 @@ class PendulumEKF:
         if accel_tangential is not None:
             f = np.asarray(accel_tangential, float)
             zhat, H = self._tangential(a)
-            nis = nis + self._scalar_update(f, zhat, H, ra, use)
+            nis = nis + self._scalar_update(f, zhat, H, ra, use, kind=1)
         self.last_nis = nis
         return nis
 
@@ -267,11 +277,15 @@ class PendulumEKF:
             from crane_description import double_pendulum_modes
 
             return double_pendulum_modes(c.hook_mass, c.load_mass, self.rope_length, c.sling_length, c.gravity)[0]
-        k = float(np.mean(self.x[:, 3])) if c.adaptive else 1.0
-        return math.sqrt(max(k, 1e-6) * c.gravity / self.rope_length)
+        return math.sqrt(max(self.kappa(), 1e-6) * c.gravity / self.rope_length)
+
+    def kappa(self) -> float:
+        """κ = l / l_eff: the two planes' estimates of the one rope, fused by inverse variance (an unexcited plane
+        keeps its prior and barely counts)."""
+        if not self.cfg.adaptive:
+            return 1.0
+        w = 1.0 / np.maximum(self.P[:, 3, 3], 1e-12)
+        return float(np.sum(w * self.x[:, 3]) / np.sum(w))
 
     def effective_rope_length(self) -> float:
-        c = self.cfg
-        if c.adaptive and not c.double:
-            return self.rope_length / max(float(np.mean(self.x[:, 3])), 1e-6)
-        return self.rope_length
+        return self.rope_length / max(self.kappa(), 1e-6)

@@ -1,0 +1,142 @@
+"""Estimator cost per IMU sample (in-process) and estimator_node throughput at 1 kHz over DDS (loopback only).
+
+    ./crane shell -c "python benchmarks/bench_estimator.py [--samples 20000] [--node-seconds 60]"
+
+Part 1: median and p99 wall time per IMU sample of each filter core (both planes; pendulum single and double
+pendulum, quaternion), and of the full Estimator.imu() path (input checks, joints, latency prediction).
+Part 2 (--node-seconds > 0): starts estimator_node (by PID, own ROS domain), publishes hook/imu at 1 kHz for
+the given time and counts sway messages received vs IMU messages sent, and the node's processed count from
+/diagnostics. Prints figures; never fails on timing.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "crane_bringup"))
+
+
+def _stats(ts: list[float]) -> str:
+    a = np.array(ts) * 1e6
+    return f"median {np.median(a):7.1f} µs   p99 {np.percentile(a, 99):7.1f} µs"
+
+
+def bench_cores(n: int) -> None:
+    from crane_description import load
+
+    from crane_estimator.core import Estimator, config_for_crane
+    from crane_estimator.pendulum import PendulumEKF
+    from crane_estimator.quaternion import QuaternionEKF
+
+    rng = np.random.default_rng(0)
+    for crane_name in ("hoang_lab", "industrial_overhead_5t"):
+        crane = load(crane_name)
+        cfg = config_for_crane(crane)
+        kind = "double" if cfg.pendulum.double else "single"
+        f = PendulumEKF(cfg.pendulum)
+        ts = []
+        a = np.zeros(2)
+        for k in range(n):
+            g = rng.normal(0, 1e-3, 2)
+            acc = rng.normal(0, 1e-2, 2)
+            t0 = time.perf_counter()
+            f.predict(0.005, a)
+            f.update(g, acc, a)
+            ts.append(time.perf_counter() - t0)
+        print(f"pendulum core ({kind}, {crane_name}, both planes): {_stats(ts)}")
+        if crane_name == "hoang_lab":
+            q = QuaternionEKF(cfg.quaternion)
+            ts = []
+            for k in range(n):
+                t0 = time.perf_counter()
+                q.predict(0.005, rng.normal(0, 1e-3, 3))
+                q.update(np.array([0.0, 0.0, 9.81]) + rng.normal(0, 1e-2, 3))
+                ts.append(time.perf_counter() - t0)
+            print(f"quaternion core (filterpy EKF, {crane_name}):       {_stats(ts)}")
+        for method in ("pendulum", "quaternion"):
+            est = Estimator(config_for_crane(crane, method=method))
+            ts = []
+            for k in range(n):
+                t = k * 0.005
+                if k % 2 == 0:
+                    est.joints(t, ["trolley"], [0.0])
+                t0 = time.perf_counter()
+                est.imu(t, (0.0, 0.0, 9.81), tuple(rng.normal(0, 1e-3, 3)), crane.imu.frame_id)
+                ts.append(time.perf_counter() - t0)
+            print(f"Estimator.imu() {method:<10} ({crane_name}):          {_stats(ts)}")
+
+
+def bench_node(seconds: float) -> None:
+    from builtin_interfaces.msg import Time
+    from diagnostic_msgs.msg import DiagnosticArray
+    from sensor_msgs.msg import Imu
+
+    from crane_bringup.harness import Harness, RosProbe, domain_for, release_domain
+    from crane_msgs.msg import SwayEstimate
+
+    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    domain = domain_for("bench_estimator")
+    h = Harness(domain_id=domain, log_dir=Path(tempfile.mkdtemp(prefix="bench-estimator-")))
+    probe = None
+    try:
+        h.start("crane_estimator", "estimator_node", params={"crane": "hoang_lab", "imu_timeout_s": 5.0})
+        probe = RosProbe(domain, "bench_imu")
+        got = probe.collect(SwayEstimate, "/crane/sway", 1000)
+        diags = probe.collect(DiagnosticArray, "/diagnostics", 10)
+        pub = probe.node.create_publisher(Imu, "/crane/hook/imu", 1000)
+        probe.spin_until(lambda: pub.get_subscription_count() > 0 and
+                         probe.node.count_publishers("/crane/sway") > 0, 30, "estimator_node")
+        n = int(seconds * 1000)
+        m = Imu()
+        m.header.frame_id = "hook_imu"
+        m.linear_acceleration.z = 9.81
+        m.orientation_covariance[0] = -1.0
+        t_start = time.perf_counter()
+        for k in range(n):
+            target = t_start + k * 1e-3
+            while time.perf_counter() < target:
+                probe.spin_for(0.0) if target - time.perf_counter() > 2e-4 else None
+            ns = (k + 1) * 1_000_000
+            m.header.stamp = Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+            m.angular_velocity.y = 1e-3 * math.sin(k * 1e-3 * 2.86)
+            pub.publish(m)
+        sent_time = time.perf_counter() - t_start
+        probe.spin_until(lambda: len(got) >= n, 30, "all estimates") if True else None
+        probe.spin_for(2.5)
+        processed = "?"
+        for d in reversed(diags):
+            vals = {kv.key: kv.value for st in d.status for kv in st.values}
+            if "processed" in vals:
+                processed = vals["processed"]
+                break
+        print(f"node at 1 kHz for {seconds:g} s: sent {n} IMU in {sent_time:.1f} s, received {len(got)} sway, "
+              f"node processed {processed}")
+    except TimeoutError as exc:
+        print(f"node benchmark: {exc}")
+    finally:
+        if probe is not None:
+            probe.close()
+        h.stop_all()
+        release_domain(domain)
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--samples", type=int, default=20000)
+    ap.add_argument("--node-seconds", type=float, default=60.0)
+    a = ap.parse_args()
+    bench_cores(a.samples)
+    if a.node_seconds > 0:
+        bench_node(a.node_seconds)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
