@@ -117,13 +117,28 @@ class Controller:
         self.state, self.message = STOPPING, why
         self._fault_after_stop = fault
 
+    def finish(self) -> None:
+        """End of a move: hold the reference's end and go IDLE."""
+        if self.reference is not None:
+            self.reference = hold(self.reference.goal)
+        self.state, self.message = IDLE, ""
+
+    @property
+    def model_frequency(self) -> float:
+        """rad/s, the first sway mode at the design rope length (the metrics' pendulum period)."""
+        if self.model.A.shape[0] == 5:
+            return float(linear_models.modes(self.model)[0][0])
+        return math.sqrt(-self.model.A[1, 0])
+
     @property
     def moving(self) -> bool:
         return self.state in (TRACKING, STOPPING)
 
     # ---- the control step --------------------------------------------------------------------------------
-    def update(self, t: float, meas: dict[str, AxisMeas], sway: dict[str, Sway], sway_ok: bool = True,
+    def update(self, t: float, meas: dict[str, AxisMeas], sway: dict[str, Sway] | None, sway_ok: bool = True,
                why_not: str = "") -> Output:
+        """``sway`` None: no valid estimate this step (feedback off, no stop); ``sway_ok`` False: the watchdog
+        verdict (controlled stop, then FAULT)."""
         if not self._initialised:
             for a in self.axes:
                 self.v_int[a] = self.v_prev[a] = meas[a].velocity
@@ -142,14 +157,15 @@ class Controller:
                 self.state, self.message = IDLE, self.message
             self.reference = hold({a: refs[a].position for a in self.axes})
             self.t_start = t
-        if self.state == FAULT and sway_ok:
+        if self.state == FAULT and sway_ok and not self.message.startswith("joint_states"):
             self.state, self.message = IDLE, "recovered: " + self.message
-        use_sway = sway_ok and self.state != FAULT
+        use_sway = sway_ok and self.state != FAULT and sway is not None
+        sway = sway or {}
         values, sat = {}, False
         if self.state == FAULT:
             for a in self.axes:
                 self.v_int[a] = 0.0
-                values[a] = 0.0 if self.mode == VELOCITY else self._force_for(a, 0.0, meas, sway, -self.kv * meas[a].velocity)
+                values[a] = 0.0 if self.mode == VELOCITY else self._force_for(a, 0.0, meas[a], sway, -self.kv * meas[a].velocity)
         elif self.cfg.law == "pole_placement" and self.state == TRACKING and use_sway:
             values, sat = self._pole_placement(refs, meas, sway)
         else:

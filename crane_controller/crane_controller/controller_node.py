@@ -1,0 +1,357 @@
+"""``controller_node`` — the controller as a ROS 2 node (a thin adapter over :class:`~.controller.Controller`).
+
+Subscribes (namespace ``/crane``) ``joint_states`` (sensor_msgs/JointState, reliable + transient-local),
+``sway`` (crane_msgs/SwayEstimate), ``reference`` (crane_msgs/Reference: tracked when idle). Publishes ``cmd``
+(crane_msgs/AxisCommand in the mode the crane's drives take) and ``controller/status``
+(crane_msgs/ControllerStatus) every step. Serves the ``execute_move`` action (crane_msgs/action/ExecuteMove)
+and ``stop`` (std_srvs/Trigger: controlled stop); calls ``plan_move`` for goals without a trajectory.
+
+Lockstep protocol (``mode:=lockstep``): each joint_states stamp t_k is answered exactly once, by a cmd with
+header.stamp = t_k. Laws that use the sway wait for the estimate that belongs to step k: the sim publishes the
+step's IMU samples before joint_states, so the estimate with the newest IMU stamp ≤ t_k (the IMU grid point
+floor(t_k·rate)/rate) must have arrived; it is waited for at most ``lockstep_sway_wait_s`` of wall clock, then
+the step is answered with the latest estimate (counted). Old stamps (the transient-local history) are not
+answered. Watchdog: in lockstep the sway age is measured in sim time (t_k − estimate stamp); joint_states
+silence in wall-clock time. ``mode:=realtime``: a step runs on each sway estimate (at most one per half control
+period) and on a timer when estimates stop; the cmd stamp is the estimate's IMU stamp.
+"""
+from __future__ import annotations
+
+import math
+import time
+
+from crane_description import load
+from crane_description.ros_params import declare_parameters, run_node
+from rclpy.action import ActionServer, CancelResponse, GoalResponse
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.task import Future
+from sensor_msgs.msg import JointState
+from std_srvs.srv import Trigger
+
+from crane_msgs.action import ExecuteMove
+from crane_msgs.msg import AxisCommand, ControllerStatus, Reference as ReferenceMsg, SwayEstimate
+from crane_msgs.srv import PlanMove
+
+from .controller import FAULT, IDLE, STOPPING, TRACKING, Controller, ControllerConfig
+from .move import MoveMonitor
+from .params import PARAMS
+from .reference import ReferenceError
+from .ros_convert import stamp_s, to_stamp, trajectory_to_reference
+from .smc import SmcGains
+from .types import FORCE, AxisMeas, Sway
+
+STATE_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+_MODE = {"velocity": AxisCommand.MODE_VELOCITY, "force": AxisCommand.MODE_FORCE,
+         "acceleration": AxisCommand.MODE_ACCELERATION}
+
+
+class ControllerNode(Node):
+    def __init__(self) -> None:
+        super().__init__("controller_node", namespace="crane")
+        p = declare_parameters(self, PARAMS)
+        self.p = p
+        try:
+            self.crane = load(p["crane"])
+        except ValueError as exc:
+            raise ValueError(f"crane: {exc}") from None
+        cfg = ControllerConfig(law=p["control_law"], control_period=p["control_period"],
+                               rope_length=p["rope_length"], omega_d=p["omega_d"], design=p["design"],
+                               notch=p["notch"], position_gain=p["position_gain"],
+                               smc=SmcGains(p["smc_lambda"], p["smc_k"], p["smc_ks"], p["smc_c"]),
+                               soft_limit_margin=p["soft_limit_margin"])
+        self.core = Controller(self.crane, cfg)
+        self.lockstep = p["mode"] == "lockstep"
+        self.imu_rate = self.crane.imu.rate
+        self.meas: dict[str, AxisMeas] | None = None
+        self.meas_t = -math.inf
+        self.meas_wall = time.monotonic()
+        self.answered = -math.inf
+        self.pending: float | None = None
+        self.pending_wall = 0.0
+        self.sway: dict[str, Sway] | None = None
+        self.sway_valid = False
+        self.sway_t = -math.inf
+        self.sway_wall = -math.inf
+        self.late_sway = 0
+        self.last_step_wall = 0.0
+        self.last_cmd: AxisCommand | None = None
+        self.resent = False
+        self.goal = None
+        self.monitor: MoveMonitor | None = None
+        self.done: Future | None = None
+        self.stop_reason = ""
+        self.cmd_pub = self.create_publisher(AxisCommand, "cmd", 10)
+        self.status_pub = self.create_publisher(ControllerStatus, "controller/status", 10)
+        self.create_subscription(JointState, "joint_states", self._on_joints, STATE_QOS)
+        self.create_subscription(SwayEstimate, "sway", self._on_sway, 100)
+        self.create_subscription(ReferenceMsg, "reference", self._on_reference, 10)
+        self.create_service(Trigger, "stop", self._on_stop)
+        self.plan_client = self.create_client(PlanMove, "plan_move")
+        self.action = ActionServer(self, ExecuteMove, "execute_move", execute_callback=self._execute,
+                                   goal_callback=self._on_goal, cancel_callback=lambda _: CancelResponse.ACCEPT)
+        self.create_timer(0.02 if self.lockstep else p["control_period"], self._on_timer)
+        self.get_logger().info(f"crane '{self.crane.name}', law {cfg.law}, {p['mode']}, command mode "
+                               f"{self.core.mode}, axes {', '.join(self.core.axes)}")
+
+    # ---- inputs ------------------------------------------------------------------------------------------
+    def _on_joints(self, msg: JointState) -> None:
+        t = stamp_s(msg.header.stamp)
+        if t <= self.meas_t:
+            return  # an older state from the transient-local history: never answered
+        vel = list(msg.velocity) + [0.0] * (len(msg.name) - len(msg.velocity))
+        m = {n: AxisMeas(float(x), float(v)) for n, x, v in zip(msg.name, msg.position, vel)}
+        if not all(a in m for a in self.core.axes) or not all(math.isfinite(m[a].position) for a in self.core.axes):
+            self.get_logger().warning(f"joint_states without finite {', '.join(self.core.axes)}: ignored",
+                                      throttle_duration_sec=1.0)
+            return
+        self.meas, self.meas_t, self.meas_wall = m, t, time.monotonic()
+        if self.core.state == FAULT and self.core.message.startswith("joint_states"):
+            self.core.state, self.core.message = IDLE, "recovered: " + self.core.message
+        if self.lockstep:
+            self.pending, self.pending_wall = t, time.monotonic()
+            self._try_answer()
+
+    def _on_sway(self, msg: SwayEstimate) -> None:
+        t = stamp_s(msg.header.stamp)
+        ok = msg.valid and all(math.isfinite(v) for v in (msg.sway_x, msg.sway_y, msg.sway_x_rate, msg.sway_y_rate))
+        self.sway = {"x": Sway(msg.sway_x, msg.sway_x_rate), "y": Sway(msg.sway_y, msg.sway_y_rate)} if ok else None
+        self.sway_valid, self.sway_t, self.sway_wall = ok, max(self.sway_t, t), time.monotonic()
+        if self.lockstep:
+            self._try_answer()
+        elif self.meas is not None and time.monotonic() - self.last_step_wall > 0.5 * self.p["control_period"]:
+            self._step(self.meas_t, stamp=t)
+
+    def _on_reference(self, msg: ReferenceMsg) -> None:
+        if self.core.moving or self.goal is not None:
+            self.get_logger().warning("reference ignored: a move is active")
+            return
+        if self.meas is None:
+            self.get_logger().warning("reference ignored: no joint_states yet")
+            return
+        try:
+            ref = trajectory_to_reference(msg.trajectory, self.crane, msg.rope_length, msg.method,
+                                          self.p["soft_limit_margin"])
+        except ReferenceError as exc:
+            self.get_logger().error(f"reference rejected: {exc}")
+            self.core.message = f"reference rejected: {exc}"
+            return
+        self.core.start(ref, self.meas_t)
+
+    def _on_stop(self, req, res):
+        if self.meas is None:
+            res.success, res.message = False, "no joint_states yet"
+            return res
+        self.stop_reason = "stopped by the stop service"
+        self.core.stop(self.meas_t, self.meas, self.stop_reason)
+        res.success, res.message = True, f"controlled stop at t = {self.meas_t:.3f} s"
+        return res
+
+    # ---- stepping ----------------------------------------------------------------------------------------
+    def _needed_sway_stamp(self, t: float) -> float:
+        return math.floor(t * self.imu_rate + 1e-6) / self.imu_rate - 1e-6
+
+    def _try_answer(self, force: bool = False) -> None:
+        t = self.pending
+        if t is None or t <= self.answered:
+            return
+        if self.cmd_pub.get_subscription_count() == 0:
+            return  # nobody takes cmd yet (DDS matching): an answer now would be lost; the timer retries
+        if self.core.needs_sway and not force and self.sway_t < self._needed_sway_stamp(t):
+            return
+        if force:
+            self.late_sway += 1
+        self.pending = None
+        self._step(t, stamp=t)
+
+    def _on_timer(self) -> None:
+        now = time.monotonic()
+        if self.lockstep and self.pending is not None and now - self.pending_wall >= self.p["lockstep_sway_wait_s"]:
+            self._try_answer(force=True)
+        if (self.lockstep and self.last_cmd is not None and self.pending is None
+                and now - self.last_step_wall > 0.25 and now - self.meas_wall > 0.25 and not self.resent):
+            self.cmd_pub.publish(self.last_cmd)  # the same answer again, in case the first was lost while matching
+            self.resent = True
+        if self.meas is not None and now - self.meas_wall > self.p["state_timeout_s"]:
+            if self.core.state != FAULT or not self.core.message.startswith("joint_states"):
+                why = f"joint_states older than {self.p['state_timeout_s']} s"
+                self.get_logger().error(f"watchdog: {why}; commanding zero velocity")
+                self.core.state, self.core.message = FAULT, why
+                self._finish_goal(False, why)
+            self._publish_status(self.meas_t, None)
+        if not self.lockstep and self.meas is not None and now - self.last_step_wall > 1.5 * self.p["control_period"]:
+            self._step(self.meas_t, stamp=self.meas_t)
+
+    def _sway_ok(self, t: float) -> tuple[bool, str]:
+        if not math.isfinite(self.sway_t) and self.core.state != TRACKING:
+            return True, ""  # start-up: no estimate yet is not a fault while holding (no feedback until one)
+        age = (t - self.sway_t) if self.lockstep else (time.monotonic() - self.sway_wall)
+        if age > self.p["sway_timeout_s"]:
+            return False, f"sway estimate older than {self.p['sway_timeout_s']} s" + \
+                (" (none received)" if not math.isfinite(self.sway_t) else f" (last at t = {self.sway_t:.3f} s)")
+        return True, ""
+
+    def _step(self, t: float, stamp: float) -> None:
+        self.last_step_wall = time.monotonic()
+        self.answered = max(self.answered, t)
+        ok, why = self._sway_ok(t) if self.core.needs_sway else (True, "")
+        before = self.core.state
+        out = self.core.update(t, self.meas, self.sway if self.sway_valid else None, ok, why)
+        if out.state == STOPPING and before != STOPPING and not ok:
+            self.get_logger().error(f"watchdog: {why}; controlled stop at the deceleration limit")
+        cmd = AxisCommand()
+        cmd.header.stamp = to_stamp(stamp)
+        cmd.mode = _MODE[out.mode]
+        cmd.trolley = float(out.values.get("trolley", 0.0))
+        cmd.bridge = float(out.values.get("bridge", 0.0))
+        self.cmd_pub.publish(cmd)
+        self.last_cmd, self.resent = cmd, False
+        self._publish_status(t, out)
+        self._supervise_goal(t, out)
+
+    def _publish_status(self, t: float, out) -> None:
+        s = ControllerStatus()
+        s.header.stamp = to_stamp(t)
+        s.state = self.core.state
+        s.control_law = self.core.cfg.law
+        s.watchdog_ok = self.core.state != FAULT and (not self.core.needs_sway or self._sway_ok(t)[0])
+        s.message = self.core.message
+        if out is not None:
+            s.saturated = bool(out.saturated)
+            s.position_error = float(out.position_error)
+            s.sway_x, s.sway_y = float(out.sway.get("x", 0.0)), float(out.sway.get("y", 0.0))
+            s.command_trolley = float(out.values.get("trolley", 0.0))
+            s.command_bridge = float(out.values.get("bridge", 0.0))
+        self.status_pub.publish(s)
+
+    # ---- execute_move ------------------------------------------------------------------------------------
+    def _on_goal(self, goal) -> GoalResponse:
+        busy = self.goal is not None or self.core.state in (TRACKING, STOPPING)
+        if busy and not getattr(goal, "preempt", False):
+            self.get_logger().warning("execute_move rejected: a move is active (send it with preempt to replace it)")
+            return GoalResponse.REJECT
+        if self.meas is None:
+            self.get_logger().warning("execute_move rejected: no joint_states yet")
+            return GoalResponse.REJECT
+        return GoalResponse.ACCEPT
+
+    async def _execute(self, gh):
+        goal = gh.request
+        result = ExecuteMove.Result()
+        if self.goal is not None:  # preempting: the running goal ends now
+            self._finish_goal(False, "preempted by a new goal")
+        try:
+            if goal.trajectory.points:
+                ref = trajectory_to_reference(goal.trajectory, self.crane, goal.reference.rope_length,
+                                              goal.reference.method, self.p["soft_limit_margin"])
+            else:
+                ref = await self._plan(goal)
+        except (ReferenceError, ValueError) as exc:
+            gh.abort()
+            result.message = f"invalid goal: {exc}"
+            self.get_logger().error(result.message)
+            return result
+        tol = goal.position_tolerance or self.p["position_tolerance"]
+        period = 2 * math.pi / self.core.model_frequency
+        timeout = goal.timeout_s or (ref.duration + 3 * period + 1.0)
+        self.done = Future()
+        self.goal = gh
+        self.stop_reason = ""
+        self.monitor = MoveMonitor(ref.goal, tol, ref.duration, period, timeout, self.meas_t)
+        self.core.start(ref, self.meas_t)
+        result = await self.done
+        return result
+
+    async def _plan(self, goal):
+        for name in ("goal_trolley", "goal_bridge", "max_velocity", "max_acceleration", "position_tolerance",
+                     "timeout_s"):
+            v = getattr(goal, name)
+            if not math.isfinite(v) or (name != "goal_trolley" and name != "goal_bridge" and v < 0):
+                raise ValueError(f"{name}: must be finite{'' if name.startswith('goal') else ' and >= 0'}, got {v}")
+        if not self.plan_client.service_is_ready():
+            raise ValueError("plan_move: the planner service is not available")
+        req = PlanMove.Request()
+        req.method = goal.method or self.p["plan_method"]
+        req.goal_trolley, req.move_bridge, req.goal_bridge = goal.goal_trolley, goal.move_bridge, goal.goal_bridge
+        req.use_start = True
+        req.start_trolley = self.meas["trolley"].position
+        if "bridge" in self.meas:
+            req.start_bridge = self.meas["bridge"].position
+        req.max_velocity, req.max_acceleration = goal.max_velocity, goal.max_acceleration
+        req.rope_length = self.core.rope_length
+        future = self.plan_client.call_async(req)
+        deadline = time.monotonic() + self.p["plan_timeout_s"]
+        res = await future
+        if res is None or time.monotonic() > deadline + 1.0:
+            raise ValueError("plan_move: no answer")
+        if not res.success:
+            raise ValueError(f"plan_move: {res.message}")
+        return trajectory_to_reference(res.trajectory, self.crane, req.rope_length, res.method,
+                                       self.p["soft_limit_margin"])
+
+    def _supervise_goal(self, t: float, out) -> None:
+        gh, mon = self.goal, self.monitor
+        if gh is None or mon is None:
+            return
+        mon.record(t, self.meas, out.sway)
+        if gh.is_cancel_requested and not mon.cancel_started:
+            mon.cancel_started = True
+            self.core.stop(t, self.meas, "goal canceled")
+        if mon.cancel_started:
+            if self.core.state in (IDLE, FAULT):
+                self._finish_goal(False, f"canceled: stopped under control at t = {t:.3f} s", canceled=True)
+            return
+        if self.core.state == FAULT:
+            self._finish_goal(False, f"aborted: {self.core.message}")
+            return
+        if self.stop_reason and self.core.state == IDLE:
+            self._finish_goal(False, f"aborted: {self.stop_reason}")
+            return
+        if mon.k % 10 == 0:
+            fb = ExecuteMove.Feedback()
+            fb.progress = float(min(1.0, max(0.0, (t - mon.t0) / max(mon.duration, 1e-9))))
+            fb.position_error, fb.sway_x, fb.sway_y = float(out.position_error), out.sway.get("x", 0.0), \
+                out.sway.get("y", 0.0)
+            gh.publish_feedback(fb)
+        if mon.finished(t):
+            self.core.finish()
+            r = mon.result()
+            self._finish_goal(r.success, r.message, result=r)
+        elif mon.timed_out(t):
+            self.core.stop(t, self.meas, f"timeout after {mon.timeout:.1f} s")
+            self.stop_reason = f"timeout after {mon.timeout:.1f} s"
+
+    def _finish_goal(self, success: bool, message: str, canceled: bool = False, result=None) -> None:
+        gh, done = self.goal, self.done
+        if gh is None:
+            return
+        self.goal, self.done = None, None
+        r = ExecuteMove.Result()
+        if result is not None:
+            r.final_position_error, r.residual_sway, r.move_time = result.final_position_error, \
+                result.residual_sway, result.move_time
+        elif self.monitor is not None:
+            part = self.monitor.result()
+            r.final_position_error, r.residual_sway, r.move_time = part.final_position_error, part.residual_sway, \
+                part.move_time
+        r.success, r.message = bool(success), message
+        if canceled:
+            gh.canceled()
+        elif success:
+            gh.succeed()
+        else:
+            gh.abort()
+        self.get_logger().info(f"execute_move: {'succeeded' if success else 'ended'}: {message}")
+        self.stop_reason = ""
+        if done is not None and not done.done():
+            done.set_result(r)
+
+
+def main(argv: list[str] | None = None) -> int:
+    return run_node(PARAMS, ControllerNode, argv, executor="single")
+
+
+if __name__ == "__main__":
+    import sys
+
+    sys.exit(main())

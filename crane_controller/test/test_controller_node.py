@@ -1,0 +1,134 @@
+"""controller_node over DDS with sim_node, estimator_node and planner_node, each its own process (lockstep):
+execute_move plans through plan_move and completes, the result's residual sway matches the sim's truth; cancel
+stops under control; a goal while moving is rejected; invalid trajectories are rejected naming the problem."""
+import math
+import time
+
+import pytest
+
+pytest.importorskip("rclpy")
+
+from builtin_interfaces.msg import Duration  # noqa: E402
+from rclpy.action import ActionClient  # noqa: E402
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint  # noqa: E402
+
+from crane_msgs.action import ExecuteMove  # noqa: E402
+from crane_msgs.msg import ControllerStatus, CraneState  # noqa: E402
+
+pytestmark = pytest.mark.dds
+CRANE = "hoang_lab"
+PERIOD = 2 * math.pi / math.sqrt(9.81 / 1.2)
+
+
+@pytest.fixture(scope="module")
+def stack(harness, ros):
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    harness.start("crane_sim", "sim_node", params={"crane": CRANE, "control_period": 0.01, "seed": 1})
+    harness.start("crane_estimator", "estimator_node", params={"crane": CRANE, "method": "pendulum"})
+    harness.start("crane_planner", "planner_node", params={"crane": CRANE})
+    harness.start("crane_controller", "controller_node", params={"crane": CRANE})
+    qos = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
+    status = ros.collect(ControllerStatus, "/crane/controller/status", 200)
+    truth = ros.collect(CraneState, "/crane/state_truth", qos)
+    client = ActionClient(ros.node, ExecuteMove, "/crane/execute_move")
+    deadline = time.monotonic() + 60
+    while not client.wait_for_server(timeout_sec=0.1):
+        ros.spin_for(0.05)
+        assert time.monotonic() < deadline, harness.report() or "execute_move server did not appear"
+    ros.spin_until(lambda: len(status) > 5, 60, "controller/status")
+    return client, status, truth
+
+
+def _send(ros, client, goal, timeout_s=20.0):
+    fut = client.send_goal_async(goal)
+    ros.spin_until(fut.done, timeout_s, "goal response")
+    return fut.result()
+
+
+def _result(ros, gh, timeout_s=120.0):
+    fut = gh.get_result_async()
+    ros.spin_until(fut.done, timeout_s, "the execute_move result")
+    return fut.result()
+
+
+def _trajectory(times, positions):
+    tr = JointTrajectory(joint_names=["trolley"])
+    for t, p in zip(times, positions):
+        ns = int(round(t * 1e9))
+        tr.points.append(JointTrajectoryPoint(positions=[p], velocities=[0.0], accelerations=[0.0],
+                                              time_from_start=Duration(sec=ns // 10**9, nanosec=ns % 10**9)))
+    return tr
+
+
+@pytest.mark.parametrize("times, positions, message", [
+    ([0.0, 1.0], [0.0, float("nan")], "trajectory.trolley.position: not finite at point 1"),
+    ([0.0, 2.0, 1.0], [0.0, 0.1, 0.2], "trajectory.time_from_start: not strictly increasing at point 2"),
+    ([0.0, 1.0], [0.0, 9.0], "trajectory.trolley.position: 9 m is outside the rails"),
+])
+def test_invalid_trajectory_is_rejected_naming_it(ros, stack, times, positions, message):
+    client, _, _ = stack
+    gh = _send(ros, client, ExecuteMove.Goal(trajectory=_trajectory(times, positions)))
+    assert gh.accepted
+    res = _result(ros, gh, 20)
+    assert not res.result.success
+    assert message in res.result.message, res.result.message
+
+
+def test_execute_move_plans_completes_and_reports_the_true_residual(ros, stack):
+    client, status, truth = stack
+    n0 = len(status)
+    fb = []
+    fut = client.send_goal_async(ExecuteMove.Goal(method="zvd", goal_trolley=2.0), feedback_callback=fb.append)
+    ros.spin_until(fut.done, 20, "goal response")
+    gh = fut.result()
+    assert gh.accepted
+    res = _result(ros, gh).result
+    assert res.success, res.message
+    assert res.final_position_error < 0.005
+    assert fb and max(f.feedback.progress for f in fb) == pytest.approx(1.0)
+    tracking = [s for s in status[n0:] if s.state == ControllerStatus.STATE_TRACKING]
+    t0 = tracking[0].header.stamp.sec + tracking[0].header.stamp.nanosec * 1e-9
+    t_end = tracking[-1].header.stamp.sec + tracking[-1].header.stamp.nanosec * 1e-9
+    window = [abs(m.sway_x) for m in truth
+              if t_end - 3 * PERIOD - 0.02 <= m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 <= t_end]
+    assert len(window) > 100
+    true_residual = max(window)
+    assert res.residual_sway == pytest.approx(true_residual, abs=math.radians(0.02))
+    assert 0 < res.move_time < t_end - t0
+    final = [m for m in truth][-1]
+    assert abs(final.trolley - 2.0) < 0.005
+
+
+def test_goal_while_moving_is_rejected_and_cancel_stops_under_control(ros, stack):
+    client, status, truth = stack
+    gh = _send(ros, client, ExecuteMove.Goal(method="zvd", goal_trolley=0.2))
+    assert gh.accepted
+    ros.spin_until(lambda: status[-1].state == ControllerStatus.STATE_TRACKING, 20, "tracking")
+    ros.spin_until(lambda: abs(truth[-1].trolley_velocity) > 0.2, 30, "the trolley moving")
+    second = _send(ros, client, ExecuteMove.Goal(method="zvd", goal_trolley=1.0))
+    assert not second.accepted  # no preempt asked
+    n0 = len(status)
+    cancel = gh.cancel_goal_async()
+    ros.spin_until(cancel.done, 10, "cancel response")
+    res = _result(ros, gh, 60)
+    assert res.status == 5  # action_msgs/GoalStatus.STATUS_CANCELED
+    assert "canceled" in res.result.message
+    states = [s.state for s in status[n0:]]
+    assert ControllerStatus.STATE_STOPPING in states
+    ros.spin_until(lambda: status[-1].state == ControllerStatus.STATE_IDLE, 10, "idle after the stop")
+    ros.spin_for(0.5)
+    assert abs(truth[-1].trolley_velocity) < 0.01
+
+
+@pytest.mark.skipif(not hasattr(ExecuteMove.Goal(), "preempt"),
+                    reason="crane_msgs/action/ExecuteMove has no `preempt` field yet (requested from the lead)")
+def test_preempting_goal_replaces_the_running_one(ros, stack):
+    client, status, truth = stack
+    first = _send(ros, client, ExecuteMove.Goal(method="zvd", goal_trolley=3.0))
+    ros.spin_until(lambda: abs(truth[-1].trolley_velocity) > 0.2, 30, "moving")
+    g = ExecuteMove.Goal(method="zvd", goal_trolley=3.5)
+    g.preempt = True
+    second = _send(ros, client, g)
+    assert second.accepted
+    assert "preempted" in _result(ros, first).result.message
+    assert _result(ros, second).result.success
