@@ -8,14 +8,18 @@
   <license>Apache-2.0</license>
   <exec_depend>crane_description</exec_depend>
   <exec_depend>crane_msgs</exec_depend>
+  <!-- nonlinear predictions, plots and the reproduce rows run crane_sim's plant at runtime -->
+  <exec_depend>crane_sim</exec_depend>
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
+  <exec_depend>builtin_interfaces</exec_depend>
   <exec_depend>trajectory_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
-  <exec_depend>python3-matplotlib</exec_depend>
-  <test_depend>crane_sim</test_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+  <test_depend>crane_bringup</test_depend>
   <test_depend>python3-pytest</test_depend>
   <export>
     <build_type>ament_python</build_type>

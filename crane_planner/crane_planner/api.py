@@ -71,7 +71,8 @@ def plan(request: PlanRequest, crane: Crane) -> Plan:
         skip = nonlinear.cannot_simulate(p)
         if skip:
             raise PlanningError(f"refine_nonlinear: {skip}")
-        refined, report = nonlinear.refine(replan, crane, p, request.sway_tolerance)
+        refined, report = nonlinear.refine(replan, crane, p, request.sway_tolerance,
+                                           rope_length=design_rope_length(request, crane))
         note = (f"refined on the nonlinear model: frequency scale {report['scale']:.5f}, residual "
                 f"{math.degrees(report.get('nominal_residual', 0.0)):.4g}° -> "
                 f"{math.degrees(report.get('refined_residual', 0.0)):.4g}°"

@@ -44,10 +44,10 @@ def cannot_simulate(plan: Plan) -> str:
 def sim_model(plan: Plan, crane: Crane) -> str:
     if crane.hook is not None:
         return "double_pendulum"
-    if "hoist" in plan.axes:
-        return "planar_hoist"
     if "bridge" in plan.axes:
         return "gantry_3d"
+    if "hoist" in plan.axes:
+        return "planar_hoist"
     return "planar"
 
 
@@ -115,21 +115,38 @@ def with_nonlinear(plan: Plan, crane: Crane, rope_length: float | None = None) -
     return replace(plan, nonlinear=simulate_plans([plan], crane, rope_length=rope_length)[0])
 
 
+def _evaluate(replan: Callable[[float], Plan], crane: Crane, scales: np.ndarray, rope_length: float | None):
+    cands = [replan(float(x)) for x in scales]
+    if len({(c.dt, c.rope_length) for c in cands}) == 1:
+        rows = simulate_plans(cands, crane, rope_length=rope_length)
+    else:
+        rows = [simulate_plans([c], crane, rope_length=rope_length)[0] for c in cands]
+    return cands, rows
+
+
 def refine(replan: Callable[[float], Plan], crane: Crane, base: Plan, tolerance: float | None = None,
-           span: float = 0.04, points: int = 9) -> tuple[Plan, dict[str, Any]]:
-    """Re-design with frequency scale s (``replan(s)``) so the nonlinear residual is smallest; returns
-    (plan with its ``nonlinear`` predictions, refinement report)."""
+           span: float = 0.04, points: int = 9, rope_length: float | None = None) -> tuple[Plan, dict[str, Any]]:
+    """Re-design with frequency scale s (``replan(s)``) so the nonlinear residual is smallest: a coarse batch
+    over [1 − span, 1 + span/4], a fine batch around its best, and the V-shaped minimum fitted through the
+    best fine point's neighbours. Returns (plan with its ``nonlinear`` predictions, refinement report)."""
     t0 = time.perf_counter()
-    nominal = simulate_plans([base], crane)[0]
+    nominal = simulate_plans([base], crane, rope_length=rope_length)[0]
     if tolerance is not None and worst(nominal) <= tolerance:
         return replace(base, nonlinear=nominal), {"scale": 1.0, "evaluations": 1, "skipped": "within tolerance"}
-    scales = np.linspace(1.0 - span, 1.0 + span / 4.0, points)
-    cands = [replan(float(s)) for s in scales]
-    same = [c for c in cands if c.dt == base.dt]
-    rows = simulate_plans(same, crane) if len(same) == len(cands) else [simulate_plans([c], crane)[0] for c in cands]
-    r = np.array([worst(x) for x in rows])
-    i = int(np.argmin(r))
-    best_s, best_plan, best_row = float(scales[i]), cands[i], rows[i]
+    best = (worst(nominal), 1.0, base, nominal)
+    coarse = np.linspace(1.0 - span, 1.0 + span / 4.0, points)
+    step = float(coarse[1] - coarse[0])
+    evaluations = 1
+    for scales in (coarse, None):
+        if scales is None:
+            scales = best[1] + step * np.linspace(-1.0, 1.0, 9)
+        cands, rows = _evaluate(replan, crane, scales, rope_length)
+        evaluations += len(scales)
+        r = np.array([worst(x) for x in rows])
+        i = int(np.argmin(r))
+        if r[i] < best[0]:
+            best = (float(r[i]), float(scales[i]), cands[i], rows[i])
+        step = float(scales[1] - scales[0])
     if 0 < i < len(scales) - 1:  # V-shaped minimum: intersect the lines through the neighbours on each side
         (s0, s1, s2), (r0, r1, r2) = scales[i - 1:i + 2], r[i - 1:i + 2]
         left, right = (r1 - r0) / (s1 - s0), (r2 - r1) / (s2 - s1)
@@ -137,11 +154,10 @@ def refine(replan: Callable[[float], Plan], crane: Crane, base: Plan, tolerance:
             s_star = (r2 - r0 + left * s0 - right * s2) / (left - right)
             if s0 < s_star < s2:
                 p = replan(float(s_star))
-                row = simulate_plans([p], crane)[0]
-                if worst(row) < worst(best_row):
-                    best_s, best_plan, best_row = float(s_star), p, row
-    if worst(best_row) >= worst(nominal):
-        best_s, best_plan, best_row = 1.0, base, nominal
-    report = {"scale": best_s, "evaluations": len(scales) + 2, "nominal_residual": worst(nominal),
-              "refined_residual": worst(best_row), "compute_ms": 1e3 * (time.perf_counter() - t0)}
-    return replace(best_plan, nonlinear=best_row), report
+                row = simulate_plans([p], crane, rope_length=rope_length)[0]
+                evaluations += 1
+                if worst(row) < best[0]:
+                    best = (worst(row), float(s_star), p, row)
+    report = {"scale": best[1], "evaluations": evaluations, "nominal_residual": worst(nominal),
+              "refined_residual": best[0], "compute_ms": 1e3 * (time.perf_counter() - t0)}
+    return replace(best[2], nonlinear=best[3]), report

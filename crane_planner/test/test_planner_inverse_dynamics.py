@@ -112,12 +112,11 @@ def test_user_alpha_beyond_limits_is_rejected():
              CRANE)
 
 
-def test_002_reproduction_rows_are_within_tolerance():
+def test_yusop2006_reproduction_rows_are_within_tolerance():
     from crane_planner.repro_002 import rows
 
     out = rows()
-    assert {r["source"] for r in out} >= {"002 Table 3.1", "002 Table 5.2", "002 Table 5.3",
-                                          "002 Sec. 5.4, Fig. 5.16"}
+    assert {r.source for r in out} >= {"[yusop2006] Table 3.1", "[yusop2006] Table 5.2", "[yusop2006] Table 5.3",
+                                       "[yusop2006] Sec. 5.4, Fig. 5.16"}
     for r in out:
-        assert set(r) == {"source", "quantity", "paper", "ours", "tolerance", "unit"}
-        assert abs(r["ours"] - r["paper"]) <= r["tolerance"], r
+        assert r.ok, r

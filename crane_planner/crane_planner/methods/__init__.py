@@ -75,7 +75,8 @@ METHOD_TABLE: tuple[MethodDef, ...] = (
               "the shortest swing-free move; with --robust-band the shortest robust one"),
     MethodDef("auto", auto.plan_auto, ("robust_band", "sway_tolerance", "vibration_tolerance", "design_modes"), (),
               "shaper selection as in Klipper's calibration",
-              "don't know which: the shortest method within the tolerance over the rope-length band"),
+              "don't know which: the shortest method within the tolerance over the rope-length band",
+              zero_residual=False),
 )
 
 BY_NAME: dict[str, MethodDef] = {m.name: m for m in METHOD_TABLE}
