@@ -28,10 +28,17 @@ from scipy import signal
 PAPER_POLES = (-0.25 + 0.75j, -0.25 - 0.75j, -4.0 + 8.0j, -4.0 - 8.0j)
 
 
+def _driven_mass(axis) -> float:
+    """kg: the axis structure plus, for induction-motor drives, the rotor inertia seen at the wheel (the I/r²
+    terms of [alfares]'s M_u, M_v)."""
+    motor = axis.drive.motor if axis.drive.kind == "induction_motor" else None
+    return axis.mass + (motor.reflected_mass if motor is not None else 0.0)
+
+
 def axis_masses(crane) -> tuple[float, float]:
-    """kg moved by the trolley and the bridge drives (structure, without the payload)."""
-    mx = crane.trolley.mass
-    my = (crane.bridge.mass + crane.trolley.mass) if crane.bridge is not None else math.inf
+    """kg moved by the trolley and the bridge drives (structure + reflected motor inertia, without payload)."""
+    mx = _driven_mass(crane.trolley)
+    my = (_driven_mass(crane.bridge) + crane.trolley.mass) if crane.bridge is not None else math.inf
     return mx, my
 
 
