@@ -7,9 +7,9 @@ rope angle (hook) and θ2 the absolute sling angle (load):
                           K = diag((m1+m2) g l1, m2 g l2),   B = [(m1+m2) l1, m2 l2]ᵀ.
 
 With M⁻¹K = V diag(ω_i²) V⁻¹ and θ = V q every mode is a single pendulum q_i'' + ω_i² q_i = −b_i a,
-b = V⁻¹ M⁻¹ B (for the single pendulum: ω² = g/l, b = 1/l = ω²/g, 000 eq. 4). After a step profile
+b = V⁻¹ M⁻¹ B (for the single pendulum: ω² = g/l, b = 1/l = ω²/g, [hoang2014] eq. 4). After a step profile
 a = Σ a_k σ(t − τ_k) that ends at rest, mode i keeps the amplitude A_i = (b_i/ω_i²)|Σ a_k e^{jω_i τ_k}|
-(000 eq. 18 per mode), and the residual envelope of angle j is Σ_i |V_ji| A_i (the largest |θ_j| the free
+([hoang2014] eq. 18 per mode), and the residual envelope of angle j is Σ_i |V_ji| A_i (the largest |θ_j| the free
 oscillation reaches over time).
 """
 from __future__ import annotations

@@ -1,18 +1,18 @@
 """Linear-pendulum sway prediction shared by every planning method (groups A and B).
 
-Model (000 eq. 4, kinematic trolley acceleration a(t) as input, optional viscous damping ratio ζ):
+Model ([hoang2014] eq. 4, kinematic trolley acceleration a(t) as input, optional viscous damping ratio ζ):
 
     θ'' + 2ζω θ' + ω² θ = −(ω²/g) a(t),     ω = sqrt(g/l)
 
 Sign convention (DESIGN.md): a positive trolley acceleration gives a negative sway. With hoisting the
-length-varying form (002 eq. for lθ'' + 2l'θ' + x'' cosθ + g sinθ = 0, linearised) is used:
+length-varying form ([yusop2006] eq. for lθ'' + 2l'θ' + x'' cosθ + g sinθ = 0, linearised) is used:
 
     l(t) θ'' + 2 l'(t) θ' + g θ = −a(t).
 
 Functions:
-- :func:`step_sway` — exact θ(t), θ'(t) for a step profile (piecewise-constant acceleration, 000 eq. 16).
+- :func:`step_sway` — exact θ(t), θ'(t) for a step profile (piecewise-constant acceleration, [hoang2014] eq. 16).
 - :func:`residual_amplitude` — exact residual amplitude after a step profile, vectorised over ω
-  (000 eq. 18: V/g with V = |Σ a_i e^{jωτ_i}| when ζ = 0).
+  ([hoang2014] eq. 18: V/g with V = |Σ a_i e^{jωτ_i}| when ζ = 0).
 - :func:`max_sway` — max |θ| during a step profile (fine sampling of the exact solution).
 - :func:`sway_response` — θ, θ' for a sampled acceleration (zero-order hold between samples, exact per sample).
 - :func:`varying_length_sway` — θ, θ' with a time-varying rope length (RK4 on the sample grid).
@@ -66,7 +66,7 @@ def step_sums(profile: StepProfile, t: np.ndarray, lam: complex) -> StepSums:
 
 def step_sway(profile: StepProfile, omega: float, t: np.ndarray, gravity: float,
               damping: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
-    """Exact (θ, θ') of the linear pendulum at times ``t`` for a step profile, starting at rest (000 eq. 16).
+    """Exact (θ, θ') of the linear pendulum at times ``t`` for a step profile, starting at rest ([hoang2014] eq. 16).
 
     θ(t) = −(1/g) Σ a_i [1 − e^{−σs}(cos ω_d s + (σ/ω_d) sin ω_d s)] σ(s),   s = t − τ_i,  σ = ζω.
 
@@ -95,7 +95,7 @@ def residual_amplitude(profile: StepProfile, omega, gravity: float, damping: flo
                        at_time: float | None = None) -> np.ndarray:
     """rad: residual sway amplitude after the last step (or at ``at_time``), vectorised over ``omega``.
 
-    Undamped: (1/g)|Σ a_i e^{jωτ_i}| (000 eq. 18) — independent of when it is evaluated. Damped: the envelope
+    Undamped: (1/g)|Σ a_i e^{jωτ_i}| ([hoang2014] eq. 18) — independent of when it is evaluated. Damped: the envelope
     amplitude at the end of the move. The oscillation is about the equilibrium −A_final/g (0 for a move that
     ends at rest).
     """
@@ -165,7 +165,7 @@ def sway_response(t: np.ndarray, accel: np.ndarray, omega: float, gravity: float
 def varying_length_sway(t: np.ndarray, accel: np.ndarray, rope_length: np.ndarray, rope_rate: np.ndarray,
                         gravity: float, initial: tuple[float, float] = (0.0, 0.0), substeps: int = 2,
                         length_scale=1.0) -> tuple[np.ndarray, np.ndarray]:
-    """(θ, θ') of l θ'' + 2 l' θ' + g θ = −a on the grid ``t`` (linearised 002 hoisting equation).
+    """(θ, θ') of l θ'' + 2 l' θ' + g θ = −a on the grid ``t`` (linearised [yusop2006] hoisting equation).
 
     RK4 with ``substeps`` per sample; ``accel`` is held over each sample interval, the rope length and rate are
     linearly interpolated. ``length_scale`` (scalar or array of S values) multiplies l and l' — a rope

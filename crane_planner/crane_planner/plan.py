@@ -6,7 +6,7 @@ minimum time for the same limits, predicted maximum and residual sway at the des
 residual as a function of the frequency ratio ω/ω_design.
 
 Sway convention (DESIGN.md): ``sway_x`` is positive when the load is displaced toward +x, so a positive trolley
-acceleration gives a negative sway (000 eq. 4).
+acceleration gives a negative sway ([hoang2014] eq. 4).
 """
 from __future__ import annotations
 

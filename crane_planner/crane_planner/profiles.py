@@ -1,6 +1,6 @@
 """Rigid-body motion profiles with piecewise-constant acceleration, described exactly.
 
-Every profile here is a *step profile*: the acceleration is a sum of steps (000 eq. 14)
+Every profile here is a *step profile*: the acceleration is a sum of steps ([hoang2014] eq. 14)
 
     x''(t) = Σ_i a_i σ(t − τ_i),   x'(t) = Σ_i a_i (t − τ_i)₊,   x(t) = Σ_i a_i (t − τ_i)₊² / 2,
 
@@ -22,7 +22,7 @@ class StepProfile:
     """Piecewise-constant acceleration as steps: increment ``increments[i]`` (m/s²) at ``times[i]`` (s).
 
     Times are sorted and unique (use :func:`step_profile` to build one from unsorted/duplicate steps).
-    The acceleration *levels* (000's A_j) are the cumulative sums of the increments.
+    The acceleration *levels* ([hoang2014]'s A_j) are the cumulative sums of the increments.
     """
 
     times: np.ndarray
@@ -35,7 +35,7 @@ class StepProfile:
 
     @property
     def levels(self) -> np.ndarray:
-        """m/s²: acceleration level after each step, A_j = Σ_{i<=j} a_i (000 Sec. 3)."""
+        """m/s²: acceleration level after each step, A_j = Σ_{i<=j} a_i ([hoang2014] Sec. 3)."""
         return np.cumsum(self.increments)
 
     @property

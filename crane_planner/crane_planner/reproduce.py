@@ -13,7 +13,7 @@ from typing import Callable
 from crane_description import pendulum_frequency
 from crane_description.reproduce import DERIVED, PRINTED, RECONSTRUCTED, Row, reproduce_main
 
-from . import pendulum, repro_002
+from . import pendulum, repro_yusop2006
 from .methods.notch import length_factor_residual, notch_response
 from .methods.staircase import staircase_move
 from .profiles import step_profile
@@ -33,7 +33,7 @@ _TABLE1 = [  # (label, stairs, constraint, k, amplitudes, times, tau_c, T_f, the
 ]
 
 
-def rows_000_table1() -> list[Row]:
+def rows_hoang2014_table1() -> list[Row]:
     w = pendulum_frequency(1.2, 9.81)
     out: list[Row] = []
     for label, n, c, k, amps, times, tau_c, tf, thmax in _TABLE1:
@@ -51,7 +51,7 @@ def rows_000_table1() -> list[Row]:
     return out
 
 
-def rows_000_length_error() -> list[Row]:
+def rows_hoang2014_length_error() -> list[Row]:
     """Residual during the cruise when the rope is 1.2 l0 (1.44 m, designed for 1.2 m)."""
     w = pendulum_frequency(1.2, 9.81)
     r = math.sqrt(1.2 / 1.44)
@@ -81,7 +81,7 @@ def rows_shapers() -> list[Row]:
     return out
 
 
-def rows_004_notch() -> list[Row]:
+def rows_kress_notch() -> list[Row]:
     out = [Row("[kress] eq. 17", "notch DC gain", float(abs(notch_response([0.0], 1.0, 0.5)[0])), "-", 1e-12,
                DERIVED, expected=1.0, why="N(0) = 1 exactly"),
            Row("[kress] eq. 17", "|N(j ω_n)|", float(abs(notch_response([1.0], 1.0, 0.5)[0])), "-", 1e-12,
@@ -98,8 +98,8 @@ def rows_004_notch() -> list[Row]:
     return out
 
 
-ROW_FUNCTIONS: list[Callable[[], list[Row]]] = [rows_000_table1, rows_000_length_error, rows_shapers,
-                                                 rows_004_notch, repro_002.rows]
+ROW_FUNCTIONS: list[Callable[[], list[Row]]] = [rows_hoang2014_table1, rows_hoang2014_length_error, rows_shapers,
+                                                 rows_kress_notch, repro_yusop2006.rows]
 
 
 def all_rows() -> list[Row]:

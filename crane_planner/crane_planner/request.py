@@ -30,15 +30,15 @@ class PlanRequest:
     rope_length: float | None = None  #: m, design rope length at the start (default: start hoist or nominal)
     v_max: float | None = None  #: m/s, travel speed limit (default: the crane axis limit)
     a_max: float | None = None  #: m/s², travel acceleration limit (default: the crane axis limit)
-    # staircase (000)
-    stairs: int = 3  #: N, number of acceleration steps after the first (000 eq. 14)
+    # staircase ([hoang2014])
+    stairs: int = 3  #: N, number of acceleration steps after the first ([hoang2014] eq. 14)
     constraint: str = "zv"  #: "zv" (eqs 19–21) or "zvd" (adds eqs 25–26)
     accel_time: float | None = None  #: s, τ_N (N >= 3; default 1.5 T)
     accel_periods: float | None = None  #: k with τ_N = k T (N = 1, 2 must be an integer; default 1)
     # impulse shapers
     damping: float = 0.0  #: pendulum damping ratio ζ the shaper is designed for (and predictions use)
     vibration_tolerance: float = 0.05  #: V of the EI family (fraction of unshaped vibration)
-    # notch prefilter (004 eq. 17)
+    # notch prefilter ([kress] eq. 17)
     notch_damping: float = 0.5  #: ζ of the notch denominator
     notch_frequency: float | None = None  #: rad/s (default: the pendulum frequency at the design length)
     # robustness to the rope length (auto, time_optimal)
@@ -82,7 +82,7 @@ class Move1D:
 
     @property
     def omega(self) -> float:
-        """rad/s: the first mode; sqrt(g/l) for a single pendulum (000 eq. 4)."""
+        """rad/s: the first mode; sqrt(g/l) for a single pendulum ([hoang2014] eq. 4)."""
         return self.modes[0] if self.modes else math.sqrt(self.gravity / self.rope_length)
 
     @property
@@ -235,7 +235,7 @@ def frequency_scale(request: PlanRequest) -> float:
 
 def crane_modes(crane: Crane, rope_length: float, design_modes: str = "all"
                 ) -> tuple[tuple[float, ...], tuple[float, float, float] | None]:
-    """(modes rad/s, hook data) at ``rope_length``: sqrt(g/l) for a single pendulum (000 eq. 4); the two
+    """(modes rad/s, hook data) at ``rope_length``: sqrt(g/l) for a single pendulum ([hoang2014] eq. 4); the two
     double-pendulum modes of a hook block + load ([imu2020] eqs 10–13, crane_description.double_pendulum_modes),
     of which ``design_modes`` "first" keeps the first."""
     if crane.hook is None:

@@ -1,4 +1,4 @@
-"""bang_bang (002 Sec. 5.4.1 baseline): closed-form residual, limits, and the plan on the nonlinear plant."""
+"""bang_bang ([yusop2006] Sec. 5.4.1 baseline): closed-form residual, limits, and the plan on the nonlinear plant."""
 from __future__ import annotations
 
 import math

@@ -22,7 +22,7 @@ def test_staircase_json_has_the_documented_fields():
     for key in ("method", "duration", "rigid_body_time", "predicted_max_sway", "predicted_residual_sway",
                 "samples", "stairs", "constant_velocity_time"):
         assert key in out
-    # 000 Table 1, N = 5 ZVD: amplitudes, stair times, tau_c, T_f
+    # [hoang2014] Table 1, N = 5 ZVD: amplitudes, stair times, tau_c, T_f
     assert out["stairs"]["amplitudes"] == pytest.approx([0.1107, 0.0261, 0.1268, -0.1268, -0.0261, -0.1107],
                                                         abs=6e-5)
     assert out["stairs"]["times"][-1] == pytest.approx(3.2963, abs=1e-4)

@@ -1,4 +1,4 @@
-"""inverse_dynamics (002 eqs 3.7–3.15, 4.21–4.30): profile numbers, α rules, the shaped input, and the plan on the
+"""inverse_dynamics ([yusop2006] eqs 3.7–3.15, 4.21–4.30): profile numbers, α rules, the shaped input, and the plan on the
 nonlinear plant."""
 from __future__ import annotations
 
@@ -19,7 +19,7 @@ CRANE = load("yusop_lab")
 W = math.sqrt(9.81 / 0.305)
 
 
-def test_profile_extrema_are_002_table_3_1():
+def test_profile_extrema_are_yusop2006_table_3_1():
     u = np.linspace(0.0, 3.0, 300_001)
     v = idm.normalized_motion(u, 1)
     a = idm.normalized_motion(u, 2)
@@ -48,7 +48,7 @@ def test_alpha_rules_are_dimensionally_consistent():
 
 
 def test_exact_input_cancels_second_order_dynamics_and_simplified_needs_large_beta():
-    # 002 eq 3.15 on its spring-mass-damper (M=1, K=800, C=9): the output follows X(u) exactly; the simplified
+    # [yusop2006] eq 3.15 on its spring-mass-damper (M=1, K=800, C=9): the output follows X(u) exactly; the simplified
     # input (eq 5.1) overshoots unless β is large (Sec. 5.3: "did not cause any problem for β > 8")
     wn, z = math.sqrt(800.0), 9.0 / (2.0 * math.sqrt(800.0))
     sys2 = ([wn**2], [1.0, 2 * z * wn, wn**2])
@@ -113,7 +113,7 @@ def test_user_alpha_beyond_limits_is_rejected():
 
 
 def test_yusop2006_reproduction_rows_are_within_tolerance():
-    from crane_planner.repro_002 import rows
+    from crane_planner.repro_yusop2006 import rows
 
     out = rows()
     assert {r.source for r in out} >= {"[yusop2006] Table 3.1", "[yusop2006] Table 5.2", "[yusop2006] Table 5.3",

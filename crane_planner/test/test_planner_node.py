@@ -29,11 +29,11 @@ def _request(**fields):
     return req
 
 
-def test_staircase_plan_matches_000_table1(ros, client):
+def test_staircase_plan_matches_hoang2014_table1(ros, client):
     res = ros.call(client, _request(stairs=5, constraint="zvd"))
     assert res.success, res.message
     assert res.method == "staircase"
-    assert res.duration == pytest.approx(11.296, abs=0.002)  # 000 Table 1, N = 5 ZVD: T_f
+    assert res.duration == pytest.approx(11.296, abs=0.002)  # [hoang2014] Table 1, N = 5 ZVD: T_f
     assert math.degrees(res.predicted_max_sway) == pytest.approx(1.420, abs=0.01)
     assert res.rigid_body_time == pytest.approx(4.0 / 0.5 + 0.5 / 1.0)  # D/v + v/a with the crane's a_max
     assert list(res.trajectory.joint_names) == ["trolley"]
@@ -62,7 +62,7 @@ def test_accepted_plan_is_published_on_reference(ros, client):
     (dict(use_start=False), "use_start: false, but no joint_states"),
     (dict(crane="no_such_crane"), "unknown crane 'no_such_crane'"),
     (dict(constraint="zvdddd"), "constraint: unknown 'zvdddd'"),
-    # 000 notes: l = 0.6 m, N = 5 ZVD, 0.5 m needs v_max <= 0.2146 m/s
+    # [hoang2014] notes: l = 0.6 m, N = 5 ZVD, 0.5 m needs v_max <= 0.2146 m/s
     (dict(rope_length=0.6, goal_trolley=0.5, stairs=5, constraint="zvd", max_velocity=0.5),
      "max_velocity: 0.5 m/s is infeasible"),
 ])

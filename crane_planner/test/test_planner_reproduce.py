@@ -5,11 +5,11 @@ import json
 import pytest
 from crane_description.reproduce import PRINTED
 
-from crane_planner import repro_002, reproduce
+from crane_planner import repro_yusop2006, reproduce
 
 
-@pytest.mark.parametrize("fn", [reproduce.rows_000_table1, reproduce.rows_000_length_error, reproduce.rows_shapers,
-                                reproduce.rows_004_notch], ids=lambda f: f.__name__)
+@pytest.mark.parametrize("fn", [reproduce.rows_hoang2014_table1, reproduce.rows_hoang2014_length_error, reproduce.rows_shapers,
+                                reproduce.rows_kress_notch], ids=lambda f: f.__name__)
 def test_rows_within_tolerance(fn):
     rows = fn()
     assert rows and all(r.ok for r in rows), [r for r in rows if not r.ok]
@@ -18,7 +18,7 @@ def test_rows_within_tolerance(fn):
 
 
 def test_settling_time_rows_are_marked_not_discriminating():
-    rows = [r for r in repro_002.rows(include_plant=False) if r.source.endswith("Table 5.3")]
+    rows = [r for r in repro_yusop2006.rows(include_plant=False) if r.source.endswith("Table 5.3")]
     assert len(rows) == 5 and not any(r.discriminating for r in rows)
     spread = max(r.paper for r in rows) - min(r.paper for r in rows)
     assert spread < rows[0].tolerance  # why they are marked: the band is wider than the effect

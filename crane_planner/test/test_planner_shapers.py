@@ -1,5 +1,5 @@
-"""Standard impulse shapers (shared/notes/002-003: ZV 15.64/30.9 %, ZVD 2.45/9.55 %, ZVDD 0.38/2.95 %,
-EI(V = 5 %) 2.43/5.03 % with a 5 % band 0.80–1.20) and the notch prefilter of 004."""
+"""Standard impulse shapers (literature sensitivity: ZV 15.64/30.9 %, ZVD 2.45/9.55 %, ZVDD 0.38/2.95 %,
+EI(V = 5 %) 2.43/5.03 % with a 5 % band 0.80–1.20) and the notch prefilter of [kress]."""
 import math
 
 import numpy as np
@@ -76,14 +76,15 @@ def test_shaped_plan(name):
     assert base[0] == pytest.approx(p.predicted_residual_sway, abs=1e-15)
 
 
-# ---- 004 notch ----
+# ---- [kress] notch ----
 
 def test_notch_properties():
     assert abs(notch_response([0.0], 1.0, 0.5)[0]) == pytest.approx(1.0)
     assert abs(notch_response([1.0], 1.0, 0.5)[0]) < 1e-15
     assert abs(notch_response([0.99], 1.0, 0.5)[0]) == pytest.approx(0.020, abs=0.0005)
-    w = math.sqrt(10 / 10 * (1 + 10 / 1000))  # 004: ω_n² = (g/L)(1 + m/M)
-    assert w == pytest.approx(1.005, abs=5e-4)
+    # [kress] prints ω_n = 1.005 rad/s for M 1000 kg, m 10 kg, L 10 m, g 10: the shared force-input formula
+    from crane_description.physics import force_input_frequency
+    assert force_input_frequency(1000.0, 10.0, 10.0, 10.0) == pytest.approx(1.005, abs=5e-4)
 
 
 def test_length_factor_curve():

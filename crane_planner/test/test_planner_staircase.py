@@ -1,4 +1,4 @@
-"""Seed 000 (Hoang et al. 2014) staircase checks 1–10, 13, 14 of shared/notes/000-staircase-smc.md."""
+"""Seed [hoang2014] (Hoang et al. 2014) staircase checks 1–10, 13, 14 of shared/notes/000-staircase-smc.md."""
 import math
 
 import numpy as np

@@ -1,13 +1,13 @@
-"""``bang_bang`` — 002's baseline (Yusop 2006, Sec. 2.5 and 5.4.1): full acceleration, then full deceleration.
+"""``bang_bang`` — [yusop2006]'s baseline (Yusop 2006, Sec. 2.5 and 5.4.1): full acceleration, then full deceleration.
 
     x''(t) = +a for 0 <= t < t_s,   −a for t_s <= t < 2 t_s,   0 afterwards,    D = a t_s².
 
-002 drives its 1 kg trolley (0.8 kg load) with ±1.8 N for 1 s each (Fig. 5.15), a 1 m move for the rigid
+[yusop2006] drives its 1 kg trolley (0.8 kg load) with ±1.8 N for 1 s each (Fig. 5.15), a 1 m move for the rigid
 body, (M+m) a = 1.8 N.  Here the plan is the trolley acceleration: a = min(a_max, v_max²/|D|) unless
 ``options["acceleration"]`` is given (then it must respect both limits), and t_s is rounded *up* to a whole
 number of sample periods with a lowered to keep D exact, so the zero-order-hold plan is exact.
 There is no sway cancellation: the residual amplitude is (a/g)|1 − 2e^{jωt_s} + e^{2jωt_s}| = 4(a/g) sin²(ωt_s/2)
-(000 eq. 18), evaluated by :func:`crane_planner.pendulum.residual_amplitude`.
+([hoang2014] eq. 18), evaluated by :func:`crane_planner.pendulum.residual_amplitude`.
 """
 from __future__ import annotations
 

@@ -1,29 +1,29 @@
-"""Inverse-dynamics shaped input with a third-order exponential motion (Yusop 2006, seed 002, Ch. 3–4).
+"""Inverse-dynamics shaped input with a third-order exponential motion ([yusop2006], Ch. 3–4).
 
-Desired motion (002 eqs 3.7–3.11, 4.21–4.26), normalised time u = αt:
+Desired motion ([yusop2006] eqs 3.7–3.11, 4.21–4.26), normalised time u = αt:
 
     x(t) = X_E (1 − e^{−u³}),   X(u) = 1 − e^{−u³},
     X'(u)  = 3u² e^{−u³}                      (max 1.1754 at u = (2/3)^{1/3} = 0.874),
     X''(u) = (6u − 9u⁴) e^{−u³}               (max 2.1524 at u = 0.491),
 
-so x'(t) = α X_E X'(u) and x''(t) = α² X_E X''(u).  Limits give α (002 eqs 3.12–3.13):
+so x'(t) = α X_E X'(u) and x''(t) = α² X_E X''(u).  Limits give α ([yusop2006] eqs 3.12–3.13):
 
     α_v = v_max / (1.1754 X_E),     α_a = sqrt(a_max / (2.1524 X_E)),     α = min(α_v, α_a).
 
-002 prints eq 3.13 without the square root, α = a_max/(2.15 X_E); that is dimensionally wrong (1/s² vs 1/s),
+[yusop2006] prints eq 3.13 without the square root, α = a_max/(2.15 X_E); that is dimensionally wrong (1/s² vs 1/s),
 the square root follows from x'' = α² X_E X''.  Shaped input for a 2nd-order system x'' + 2ζω x' + ω² x = ω² f
-(002 eqs 3.14–3.15), β = ω/α:
+([yusop2006] eqs 3.14–3.15), β = ω/α:
 
     F(u) = X(u) + [(6u − 9u⁴)/β² + 6ζu²/β] e^{−u³} = X + X''/β² + 2ζ X'/β          (exact)
     F(u) = X(u)                                                                    (simplified, eq 5.1)
 
-β rule (002 Sec. 5.3, Fig. 3.2): the simplified input is enough for β > 8.
+β rule ([yusop2006] Sec. 5.3, Fig. 3.2): the simplified input is enough for β > 8.
 
 On the crane (trolley acceleration is the plan's input, ideal drive) the pendulum is exactly such a system:
 the load position x_L = x + l sinθ obeys, linearised, x_L'' + ω² x_L = ω² x (ζ = 0).  *Simplified*: the
-trolley follows x(t) (002 eq 4.30 drives the trolley with f = (M+m) x''); the residual sway is whatever x''
+trolley follows x(t) ([yusop2006] eq 4.30 drives the trolley with f = (M+m) x''); the residual sway is whatever x''
 leaves at ω.  *Exact*: the load follows x(t) and the trolley follows X_E F(u) with ζ = 0.  F'(0) = 6/β² ≠ 0:
-the exact input needs a trolley velocity step v₀ = 6 X_E α/β² at t = 0 [reconstructed, not in 002 — its F is a
+the exact input needs a trolley velocity step v₀ = 6 X_E α/β² at t = 0 [reconstructed, not in [yusop2006] — its F is a
 force, which may have a slope at t = 0]; we realise it as a short constant-acceleration pulse of height
 ``pulse_fraction`` a_max centred on t = 0 of the smooth part (delayed by half the pulse), which leaves a
 residual of order v₀ (ωτ)²/24 · ω/g.
@@ -41,18 +41,18 @@ from ..plan import Plan, PlanningError
 from ..request import PlanRequest, resolve_move
 from .common import plan_from_samples
 
-#: u where X' peaks, and the peak (002 Table 3.1: "1.18")
+#: u where X' peaks, and the peak ([yusop2006] Table 3.1: "1.18")
 U_PEAK_VELOCITY = (2.0 / 3.0) ** (1.0 / 3.0)
 PEAK_VELOCITY = 3.0 * U_PEAK_VELOCITY**2 * math.exp(-2.0 / 3.0)
-#: u where X'' peaks: X''' = (6 − 54u³ + 27u⁶) e^{−u³} = 0, smaller root (002 Table 3.1: "2.15")
+#: u where X'' peaks: X''' = (6 − 54u³ + 27u⁶) e^{−u³} = 0, smaller root ([yusop2006] Table 3.1: "2.15")
 U_PEAK_ACCELERATION = ((54.0 - math.sqrt(54.0**2 - 4 * 27 * 6)) / 54.0) ** (1.0 / 3.0)
 PEAK_ACCELERATION = (6 * U_PEAK_ACCELERATION - 9 * U_PEAK_ACCELERATION**4) * math.exp(-U_PEAK_ACCELERATION**3)
-#: β above which the simplified input suffices (002 Sec. 5.3)
+#: β above which the simplified input suffices ([yusop2006] Sec. 5.3)
 BETA_SIMPLIFIED = 8.0
 
 
 def normalized_motion(u: np.ndarray, order: int = 0) -> np.ndarray:
-    """X(u) and its derivatives d^k X/du^k, k = 0..4 (002 eqs 3.9–3.11; k = 3, 4 derived for the exact input)."""
+    """X(u) and its derivatives d^k X/du^k, k = 0..4 ([yusop2006] eqs 3.9–3.11; k = 3, 4 derived for the exact input)."""
     u = np.asarray(u, dtype=float)
     e = np.exp(-u**3)
     if order == 0:
@@ -69,7 +69,7 @@ def normalized_motion(u: np.ndarray, order: int = 0) -> np.ndarray:
 
 
 def alpha_max(distance: float, v_max: float, a_max: float) -> tuple[float, str]:
-    """1/s: the largest α the limits allow (002 eqs 3.12 and 3.13, the latter with its square root), and which
+    """1/s: the largest α the limits allow ([yusop2006] eqs 3.12 and 3.13, the latter with its square root), and which
     limit binds ("velocity" or "acceleration")."""
     d = abs(distance)
     if d == 0.0:
@@ -85,7 +85,7 @@ def alpha_max_misprinted(distance: float, a_max: float) -> float:
 
 
 def shaped_input(u: np.ndarray, beta: float, damping_ratio: float = 0.0, exact: bool = True) -> np.ndarray:
-    """Normalised input F(u) of a 2nd-order system whose output must follow X(u) (002 eq 3.15, or eq 5.1 when
+    """Normalised input F(u) of a 2nd-order system whose output must follow X(u) ([yusop2006] eq 3.15, or eq 5.1 when
     ``exact`` is False)."""
     x = normalized_motion(u, 0)
     if not exact:
@@ -185,7 +185,7 @@ def _profile_peaks(beta: float, exact: bool, u_end: float, n: int = 600) -> tupl
 
 def design(distance: float, v_max: float, a_max: float, omega: float, *, input_kind: str = "auto",
            alpha: float | None = None, tail_fraction: float = 1e-6, pulse_fraction: float = 0.5) -> ExponentialDesign:
-    """Choose α and the input (002 eqs 3.12–3.13, β rule of Sec. 5.3) for a move of ``distance`` under the limits.
+    """Choose α and the input ([yusop2006] eqs 3.12–3.13, β rule of Sec. 5.3) for a move of ``distance`` under the limits.
 
     ``input_kind``: "simplified" (eq 5.1/4.30), "exact" (eq 3.15 with ζ = 0) or "auto" (simplified when β > 8).
     For the exact input α is lowered (bisection) until the trolley's own path, which overshoots the motion's
@@ -286,7 +286,7 @@ def sampled(d: ExponentialDesign, dt: float, window: float) -> tuple[np.ndarray,
 
 
 def plan_inverse_dynamics(request: PlanRequest, crane: Crane) -> Plan:
-    """002's inverse-dynamics move (eqs 3.7–3.15, 4.21–4.30). ``request.options``: ``input`` ("auto" | "exact" |
+    """[yusop2006]'s inverse-dynamics move (eqs 3.7–3.15, 4.21–4.30). ``request.options``: ``input`` ("auto" | "exact" |
     "simplified"), ``alpha`` (1/s, default from the limits), ``tail_fraction`` (remaining distance fraction where
     the exponential is cut, default 1e-6), ``pulse_fraction`` (exact input's pulse height / a_max, default 0.5)."""
     move = resolve_move(request, crane)
@@ -308,7 +308,7 @@ def plan_inverse_dynamics(request: PlanRequest, crane: Crane) -> Plan:
         msgs.append(f"exact input (eq 3.15, beta {d.beta:.3g}): trolley velocity step {d.velocity_step:.4g} m/s "
                     f"realised as a {d.pulse_time:.4g} s pulse")
     elif d.beta <= BETA_SIMPLIFIED:
-        msgs.append(f"simplified input at beta {d.beta:.3g} <= {BETA_SIMPLIFIED:g}: 002 Sec. 5.3 expects sway")
+        msgs.append(f"simplified input at beta {d.beta:.3g} <= {BETA_SIMPLIFIED:g}: [yusop2006] Sec. 5.3 expects sway")
     exact = {"profile": "third_order_exponential", "distance": move.distance, "alpha": d.alpha, "beta": d.beta,
              "exact_input": d.exact, "delay": d.delay, "u_end": d.u_end,
              "pulse": {"acceleration": d.pulse_acceleration, "duration": d.pulse_time}}

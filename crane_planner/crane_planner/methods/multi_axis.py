@@ -11,7 +11,7 @@ changes during the move. Shaped methods use *time-varying shaper timing*: each s
 split into the shaper's impulses placed where the accumulated pendulum phase Φ(t) = ∫ω dt has advanced by the
 shaper's phase offsets (ω t_k of the constant-length shaper, e.g. π for ZV), i.e. t = Φ⁻¹(Φ(τ) + ω t_k). The
 deceleration start is then solved so the travel ends exactly at the goal. Predictions integrate the linearised
-hoisting pendulum l θ'' + 2 l' θ' + g θ = −a (002) along the planned l(t); the residual is evaluated at the
+hoisting pendulum l θ'' + 2 l' θ' + g θ = −a ([yusop2006]) along the planned l(t); the residual is evaluated at the
 final rope length, and the residual-vs-ratio curve scales l(t) by 1/r².
 """
 from __future__ import annotations
@@ -102,7 +102,7 @@ def correct_increments(times: np.ndarray, inc: np.ndarray, accel_phase: np.ndarr
     """Smallest change of the step increments (fixed times) that makes the move exact for the time-varying
     pendulum: Σa = 0, Σ a t = 0 (at rest), Σ a t²/2 = distance, zero final θ and θ' (Ψ functionals of
     :func:`crane_planner.pendulum.varying_length_step_functionals`) and zero acceleration after the acceleration
-    phase — the staircase idea of 000 (linear constraints, minimum-norm solution) applied with the rope length
+    phase — the staircase idea of [hoang2014] (linear constraints, minimum-norm solution) applied with the rope length
     of each phase."""
     rows = [np.ones_like(times), times, times**2 / 2, psi_theta(times), psi_rate(times),
             accel_phase.astype(float)]

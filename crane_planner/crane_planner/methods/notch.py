@@ -1,6 +1,6 @@
-"""``notch`` — the notch prefilter of Kress & Noakes (seed 004, eq. 17) on the velocity reference.
+"""``notch`` — the notch prefilter of Kress & Noakes ([kress] eq. 17) on the velocity reference.
 
-    N(s) = (s²/ω_n² + 1) / (s²/ω_n² + 2ζ s/ω_n + 1)                      (004 eq. 17; design ω_n = 1, ζ = 0.5)
+    N(s) = (s²/ω_n² + 1) / (s²/ω_n² + 2ζ s/ω_n + 1)                      ([kress] eq. 17; design ω_n = 1, ζ = 0.5)
 
 The rigid-body trapezoid's velocity is passed through N(s). Because N is linear and time invariant, filtering
 the velocity and differentiating equals filtering the (piecewise-constant) acceleration, so the plan is the
@@ -16,7 +16,7 @@ bilinear transform *prewarped at ω_n*, so the discrete zero lies exactly at e^{
 Euler would move the notch off the pendulum frequency).
 
 Residual vs frequency ratio (infinite tail): |N(j rω)| times the trapezoid's residual at rω; the length-factor
-curve of 004 Study 2 is R(LF) = |N(jω_n/sqrt(LF))| = |1−r²|/sqrt((1−r²)² + (2ζr)²), r = 1/sqrt(LF).
+curve of [kress] Study 2 is R(LF) = |N(jω_n/sqrt(LF))| = |1−r²|/sqrt((1−r²)² + (2ζr)²), r = 1/sqrt(LF).
 """
 from __future__ import annotations
 
@@ -24,7 +24,7 @@ import math
 
 import numpy as np
 from crane_description import Crane
-from crane_description.physics import length_factor_residual  # noqa: F401 (re-exported: 004 Study 2)
+from crane_description.physics import length_factor_residual  # noqa: F401 (re-exported: [kress] Study 2)
 
 from .. import pendulum
 from ..plan import AxisTrajectory, Plan
@@ -36,7 +36,7 @@ from .common import sampled_predictions
 
 
 def notch_response(omega, omega_n: float, zeta: float = 0.5) -> np.ndarray:
-    """Complex N(jω) of 004 eq. 17 (vectorised)."""
+    """Complex N(jω) of [kress] eq. 17 (vectorised)."""
     s = 1j * np.asarray(omega, dtype=float)
     return (s**2 / omega_n**2 + 1.0) / (s**2 / omega_n**2 + 2.0 * zeta * s / omega_n + 1.0)
 

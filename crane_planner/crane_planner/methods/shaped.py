@@ -2,7 +2,7 @@
 
 The rigid-body time-optimal trapezoid under v_max, a_max (:func:`crane_planner.profiles.trapezoid`) is
 convolved with the shaper's impulses (:mod:`crane_planner.shapers`), designed at the pendulum frequency of the
-design rope length ω = sqrt(g/l) (000 eq. 4) with damping ratio ``damping`` and EI tolerance
+design rope length ω = sqrt(g/l) ([hoang2014] eq. 4) with damping ratio ``damping`` and EI tolerance
 ``vibration_tolerance``. Because the amplitudes are positive and sum to 1, the shaped move keeps the limits and
 the distance; it lasts the rigid-body time plus the shaper duration. The residual at a frequency ratio r is the
 trapezoid's residual times the shaper's V(r ω, ζ) (exact for the step profile).

@@ -1,4 +1,4 @@
-"""``staircase`` — trolley acceleration shaping by N stairs (Hoang et al. 2014, seed 000, Sec. 3).
+"""``staircase`` — trolley acceleration shaping by N stairs ([hoang2014], Sec. 3).
 
 Acceleration phase (eq. 14): x''(t) = Σ_{i=0..N} a_i σ(t − τ_i), increments a_i, levels A_j = Σ_{i<=j} a_i.
 Constraints on the increments (linear in a for fixed τ):
@@ -49,7 +49,7 @@ class StairDesign:
 
     @property
     def accel_distance(self) -> float:
-        """m: x(τ_N) = Σ a_i (τ_N − τ_i)²/2 (000 eq. 28)."""
+        """m: x(τ_N) = Σ a_i (τ_N − τ_i)²/2 ([hoang2014] eq. 28)."""
         return float(np.sum(self.amplitudes * (self.accel_time - self.times) ** 2) / 2.0)
 
 
@@ -80,7 +80,7 @@ SNAP_TOLERANCE = 1e-3
 
 def snap_accel_time(stairs: int, period: float, accel_time: float | None, accel_periods: float | None
                     ) -> tuple[float | None, float | None, list[str]]:
-    """N = 1, 2 need τ_N = kT (000 Sec. 3): a τ_N (or k) within 0.1 % of a whole kT — e.g. the paper's rounded
+    """N = 1, 2 need τ_N = kT ([hoang2014] Sec. 3): a τ_N (or k) within 0.1 % of a whole kT — e.g. the paper's rounded
     2.1975 s for T = 2.19754 s — is snapped to kT with a note. Returns (accel_time, accel_periods, notes)."""
     if int(stairs) > 2:
         return accel_time, accel_periods, []
@@ -97,7 +97,7 @@ def snap_accel_time(stairs: int, period: float, accel_time: float | None, accel_
 
 def stair_times(stairs: int, period: float, accel_time: float | None = None,
                 accel_periods: float | None = None) -> np.ndarray:
-    """Equally spaced τ_i = i τ_N / N with 000's timing rules (see module docstring)."""
+    """Equally spaced τ_i = i τ_N / N with [hoang2014]'s timing rules (see module docstring)."""
     n = int(stairs)
     if n < 1:
         raise PlanningError(f"stairs: must be >= 1, got {stairs}")
@@ -116,7 +116,7 @@ def stair_times(stairs: int, period: float, accel_time: float | None = None,
             tau_n = 1.5 * period
         if tau_n <= period:
             raise PlanningError(f"accel_time: τ_N = {tau_n:.4f} s must exceed the period T = {period:.4f} s "
-                                f"for N >= 3 stairs (000 Sec. 3)")
+                                f"for N >= 3 stairs ([hoang2014] Sec. 3)")
     return np.arange(n + 1) * tau_n / n
 
 
@@ -138,7 +138,7 @@ def constraint_matrix(times: np.ndarray, omega: float, constraint: str) -> tuple
 
 def design_stairs(omega: float, v_max: float, stairs: int, constraint: str = "zv",
                   accel_time: float | None = None, accel_periods: float | None = None) -> StairDesign:
-    """Minimum-norm stair increments for the acceleration phase (000 eqs 19–21, 25–26), solved by SVD."""
+    """Minimum-norm stair increments for the acceleration phase ([hoang2014] eqs 19–21, 25–26), solved by SVD."""
     period = 2.0 * math.pi / omega
     times = stair_times(stairs, period, accel_time, accel_periods)
     M, b, names = constraint_matrix(times, omega, constraint)
@@ -159,7 +159,7 @@ def design_stairs(omega: float, v_max: float, stairs: int, constraint: str = "zv
 def staircase_move(distance: float, omega: float, v_max: float, a_max: float, stairs: int = 3,
                    constraint: str = "zv", accel_time: float | None = None, accel_periods: float | None = None,
                    reduce_velocity: bool = False) -> StaircaseMove:
-    """A rest-to-rest staircase move over ``distance`` (000 Sec. 3, eq. 28).
+    """A rest-to-rest staircase move over ``distance`` ([hoang2014] Sec. 3, eq. 28).
 
     Infeasible combinations — τ_c < 0 (v_max > p_d / (2 x(τ_N)/v_max), i.e. p_d/τ_N for symmetric stairs) or a
     level |A_j| > a_max — either lower v_max (the amplitudes scale with v_max; a message says so) when

@@ -2,7 +2,7 @@
 :mod:`crane_planner.reproduce`.
 
 - Table 3.1: peaks of the normalised velocity and acceleration of the third-order exponential (1.18, 2.15).
-- Table 5.2: overshoot of 002's spring-mass-damper (M = 1 kg, K = 800 N/m, C = 9 N s/m; ω_n 28.28 rad/s,
+- Table 5.2: overshoot of [yusop2006]'s spring-mass-damper (M = 1 kg, K = 800 N/m, C = 9 N s/m; ω_n 28.28 rad/s,
   ζ 0.159) driven by the exact shaped input of eq 3.15 at β = 2 *designed* with a ζ that is off by ±20/40 %
   (the plant keeps ζ = 0.159) — the reading that reproduces the table's ordering (reconstructed).
 - Table 5.3: 2 % settling time with α = 2.15 1/s, the input designed for an ω_n off by ±20/40 % (reconstructed).
@@ -22,10 +22,10 @@ from crane_description.reproduce import PRINTED, Row, reproduce_main
 
 from .methods.inverse_dynamics import PEAK_ACCELERATION, PEAK_VELOCITY, normalized_motion, shaped_input
 
-SMD_MASS, SMD_STIFFNESS, SMD_DAMPING = 1.0, 800.0, 9.0  #: 002 Sec. 5.3 (kg, N/m, N s/m)
+SMD_MASS, SMD_STIFFNESS, SMD_DAMPING = 1.0, 800.0, 9.0  #: [yusop2006] Sec. 5.3 (kg, N/m, N s/m)
 #: α used for the crane comparison of Sec. 5.4 (not printed; reconstructed)
 CRANE_ALPHA = 0.6
-BANG_BANG_FORCE, BANG_BANG_TIME = 1.8, 1.0  #: N, s per half (002 Sec. 5.4.4)
+BANG_BANG_FORCE, BANG_BANG_TIME = 1.8, 1.0  #: N, s per half ([yusop2006] Sec. 5.4.4)
 
 
 def _smd() -> tuple[float, float]:
@@ -35,7 +35,7 @@ def _smd() -> tuple[float, float]:
 
 def smd_response(alpha: float, design_omega: float, design_zeta: float, *, duration: float = 3.0,
                  samples: int = 30_001) -> tuple[np.ndarray, np.ndarray]:
-    """(t, x/X_E) of 002's spring-mass-damper for the exact shaped input (eq 3.15) designed for
+    """(t, x/X_E) of [yusop2006]'s spring-mass-damper for the exact shaped input (eq 3.15) designed for
     (``design_omega``, ``design_zeta``) with speed ``alpha``."""
     wn, zeta = _smd()
     t = np.linspace(0.0, duration, samples)
@@ -65,7 +65,7 @@ def crane_residual_p2p(force: np.ndarray, t: np.ndarray, after: float) -> float:
 
 
 def crane_forces(t: np.ndarray, alpha: float = CRANE_ALPHA, distance: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
-    """(bang-bang force, eq 4.30 force) in N on ``t`` for 002's crane (M + m = 1.8 kg)."""
+    """(bang-bang force, eq 4.30 force) in N on ``t`` for [yusop2006]'s crane (M + m = 1.8 kg)."""
     total_mass = 1.0 + 0.8
     bang = np.where(t < BANG_BANG_TIME, BANG_BANG_FORCE, np.where(t < 2 * BANG_BANG_TIME, -BANG_BANG_FORCE, 0.0))
     u = alpha * t
@@ -114,4 +114,4 @@ def rows(include_plant: bool = True) -> list[Row]:
 
 
 if __name__ == "__main__":
-    raise SystemExit(reproduce_main(rows, "crane_planner repro_002"))
+    raise SystemExit(reproduce_main(rows, "crane_planner repro_yusop2006"))
