@@ -188,6 +188,9 @@ def plan_move_main(argv: list[str] | None = None) -> int:
     if args.hoist_to is not None:
         req.hoist, req.goal_rope_length = True, args.hoist_to
     for field, value in msg_fields_from_args(args).items():
+        if not hasattr(req, field):
+            print(f"plan_move: this crane_msgs/PlanMove has no field '{field}' (use the offline plan)", file=sys.stderr)
+            return 2
         setattr(req, field, type(getattr(req, field))(value))
     req.publish = args.publish
     rclpy.init()

@@ -69,10 +69,10 @@ OPTIONS: tuple[OptionDef, ...] = (
     OptionDef("notch_frequency", "notch-frequency", None, float, "notch: frequency (default the pendulum's)",
               "rad/s"),
     OptionDef("notch_damping", "notch-damping", None, float, "notch: denominator damping (default 0.5)"),
-    OptionDef("design_modes", "design-modes", None, str,
+    OptionDef("design_modes", "design-modes", "design_modes", str,
               "double-pendulum cranes: shape 'all' modes (default) or only the 'first'",
               choices=("all", "first")),
-    OptionDef("refine_nonlinear", "refine-nonlinear", None, bool,
+    OptionDef("refine_nonlinear", "refine-nonlinear", "refine_nonlinear", bool,
               "refine the timing on the crane's nonlinear model so its residual meets the tolerance"),
     OptionDef("reduce_velocity_if_infeasible", "reduce-velocity", "reduce_velocity_if_infeasible", bool,
               "staircase: lower v_max instead of failing"),
@@ -114,10 +114,11 @@ def given_options(args: argparse.Namespace) -> dict[str, Any]:
 
 
 def request_kwargs_from_msg(req: Any, skip: tuple[str, ...] = ()) -> dict[str, Any]:
-    """PlanRequest keyword arguments from a PlanMove request (0 / "" / false = not given)."""
+    """PlanRequest keyword arguments from a PlanMove request (0 / "" / false = not given; a field the message
+    definition does not have yet is not given)."""
     out = {}
     for o in OPTIONS:
-        if o.srv is None or o.field in skip:
+        if o.srv is None or o.field in skip or not hasattr(req, o.srv):
             continue
         value = getattr(req, o.srv)
         if o.kind is bool:

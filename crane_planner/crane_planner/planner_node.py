@@ -34,6 +34,19 @@ def service_field_names(message: str) -> str:
     return rename_error(message, "srv")
 
 
+def _set_optional(msg, result) -> None:
+    """Fill the load and nonlinear fields when the message definition has them (crane_msgs, lead's)."""
+    nl = result.nonlinear or {}
+    values = {"predicted_load_max_sway": result.predicted_load_max_sway,
+              "predicted_load_residual_sway": result.predicted_load_residual_sway,
+              "nonlinear_max_sway": max(nl.get("max_sway", 0.0), nl.get("load_max_sway", 0.0)) if nl else None,
+              "nonlinear_residual_sway": (max(nl.get("residual_sway", 0.0), nl.get("load_residual_sway", 0.0))
+                                          if nl else None)}
+    for name, value in values.items():
+        if value is not None and hasattr(msg, name):
+            setattr(msg, name, float(value))
+
+
 class PlannerNode(Node):
     def __init__(self) -> None:
         super().__init__("planner_node", namespace="crane")
@@ -87,6 +100,7 @@ class PlannerNode(Node):
             res.predicted_max_sway = float(result.predicted_max_sway)
             res.predicted_residual_sway = float(result.predicted_residual_sway)
             res.design_frequency = float(result.design_frequency)
+            _set_optional(res, result)
             if req.publish or self.publish_always:
                 self._publish(result, res)
         except (PlanningError, CraneConfigError) as exc:
@@ -124,6 +138,7 @@ class PlannerNode(Node):
         ref.design_frequency = res.design_frequency
         ref.predicted_max_sway = res.predicted_max_sway
         ref.predicted_residual_sway = res.predicted_residual_sway
+        _set_optional(ref, result)
         self.reference_pub.publish(ref)
 
 

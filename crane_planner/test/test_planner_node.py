@@ -51,6 +51,18 @@ def test_accepted_plan_is_published_on_reference(ros, client):
     assert len(box[-1].trajectory.points) == len(res.trajectory.points)
 
 
+def test_reference_is_latched_for_a_late_subscriber(ros, client):
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
+    res = ros.call(client, _request(method="zv", goal_trolley=3.0, publish=True))
+    assert res.success, res.message
+    latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    box = ros.collect(Reference, "/crane/reference", latched)  # subscribes after the plan was published
+    ros.spin_until(lambda: bool(box), 10, "the latched Reference")
+    assert box[-1].method == "zv" and box[-1].duration == pytest.approx(res.duration)
+
+
 @pytest.mark.parametrize("fields, expected", [
     (dict(goal_trolley=40.0), "goal_trolley: 40.0 m is outside the rail"),
     (dict(max_velocity=-0.5), "max_velocity: must be > 0"),
