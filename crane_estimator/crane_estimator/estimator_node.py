@@ -56,7 +56,9 @@ class EstimatorNode(Node):
         self.est = Estimator(cfg)
         self.crane_name = p["crane"]
         self.timeout_s = p["imu_timeout_s"]
+        self.wall_timeout = p["wall_timeout"]
         self.published = 0
+        self._rejected_before = 0
         self.received = 0
         self._last_wall = None
         self._rate_t0, self._rate_n0 = time.monotonic(), 0
@@ -89,7 +91,7 @@ class EstimatorNode(Node):
         self._check(t)
 
     def _watchdog(self) -> None:
-        if self._last_wall is None or self.est.last_stamp is None:
+        if not self.wall_timeout or self._last_wall is None or self.est.last_stamp is None:
             return
         silent = time.monotonic() - self._last_wall
         if silent > self.timeout_s:
@@ -126,8 +128,10 @@ class EstimatorNode(Node):
         st = DiagnosticStatus(name="crane_estimator: estimator_node", hardware_id=self.crane_name)
         rejected = sum(c[k] for k in ("non_finite", "stamp_backwards", "stamp_repeated", "wrong_frame"))
         state = "no data" if self.est.last_stamp is None else ("imu timeout" if self.est.timed_out else "running")
-        st.level = DiagnosticStatus.OK if state == "running" and not rejected else DiagnosticStatus.WARN
-        st.message = state if not rejected or state != "running" else "running, rejected samples"
+        fresh = rejected + c["rejected_outliers"] - self._rejected_before  # in this period
+        self._rejected_before = rejected + c["rejected_outliers"]
+        st.level = DiagnosticStatus.OK if state == "running" and not fresh else DiagnosticStatus.WARN
+        st.message = state if not fresh or state != "running" else "running, rejected samples"
         nis = self.est.mean_nis()
         self.est.reset_stats()
         values = [("state", state), ("method", self.est.cfg.method), ("update_rate_hz", f"{rate:.1f}"),
@@ -143,7 +147,7 @@ class EstimatorNode(Node):
 
 
 def main(argv: list[str] | None = None) -> int:
-    return run_node(PARAMS, EstimatorNode, argv, executor="events")
+    return run_node(PARAMS, EstimatorNode, argv, executor="single")
 
 
 if __name__ == "__main__":

@@ -24,6 +24,8 @@ PARAMS = ParamTable("estimator_node", "hook sway angle and rate from hook/imu an
           unit="s", min=-1.0, max=1.0),
     Param("imu_timeout_s", 0.2, "IMU silence before the estimate is invalid", unit="s", min=0.0,
           min_inclusive=False),
+    Param("wall_timeout", True, "also detect IMU silence on the wall clock (false for lockstep runs, where the "
+          "simulator waits for its commands); message time (joint_states stamps) is always checked"),
     Param("converge_time_s", 1.0, "good IMU time before valid = true", unit="s", min=0.0),
     Param("encoder_resolution", 1e-4, "joint encoder resolution (measurement noise of the axis tracker)",
           unit="m", min=0.0, min_inclusive=False),
