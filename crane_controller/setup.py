@@ -6,6 +6,7 @@ PACKAGE = "crane_controller"
 EXECUTABLES = {
     "controller_node": "crane_controller.controller_node:main",
     "reproduce": "crane_controller.reproduce:main",
+    "execute_move": "crane_controller.cli:main",
 }
 
 setup(

@@ -280,10 +280,19 @@ class ControllerNode(Node):
         req.max_velocity, req.max_acceleration = goal.max_velocity, goal.max_acceleration
         req.rope_length = self.core.rope_length
         future = self.plan_client.call_async(req)
-        deadline = time.monotonic() + self.p["plan_timeout_s"]
+        timer = None
+
+        def give_up() -> None:
+            if not future.done():
+                future.set_result(None)
+            timer.cancel()
+
+        timer = self.create_timer(self.p["plan_timeout_s"], give_up)
         res = await future
-        if res is None or time.monotonic() > deadline + 1.0:
-            raise ValueError("plan_move: no answer")
+        timer.cancel()
+        self.destroy_timer(timer)
+        if res is None:
+            raise ValueError(f"plan_move: no answer within {self.p['plan_timeout_s']} s")
         if not res.success:
             raise ValueError(f"plan_move: {res.message}")
         return trajectory_to_reference(res.trajectory, self.crane, req.rope_length, res.method,

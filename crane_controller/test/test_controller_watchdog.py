@@ -1,0 +1,65 @@
+"""Watchdog over DDS: the estimator process is killed mid-move; controller_node stops the trolley under control
+within its sway timeout plus the deceleration time, the status says why, the goal is aborted, nothing crashes."""
+import math
+import time
+
+import pytest
+
+pytest.importorskip("rclpy")
+
+from rclpy.action import ActionClient  # noqa: E402
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402
+
+from crane_msgs.action import ExecuteMove  # noqa: E402
+from crane_msgs.msg import ControllerStatus, CraneState, SwayEstimate  # noqa: E402
+
+pytestmark = pytest.mark.dds
+SWAY_TIMEOUT = 0.3
+A_MAX = 1.0  # hoang_lab trolley max_acceleration
+
+
+def _t(msg) -> float:
+    return msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+
+
+def test_estimator_killed_mid_move_gives_a_controlled_stop(harness, ros):
+    harness.start("crane_sim", "sim_node", params={"crane": "hoang_lab"})
+    est = harness.start("crane_estimator", "estimator_node", params={"crane": "hoang_lab"})
+    harness.start("crane_planner", "planner_node", params={"crane": "hoang_lab"})
+    ctl = harness.start("crane_controller", "controller_node",
+                        params={"crane": "hoang_lab", "sway_timeout_s": SWAY_TIMEOUT})
+    status = ros.collect(ControllerStatus, "/crane/controller/status", 200)
+    sway = ros.collect(SwayEstimate, "/crane/sway", 200)
+    truth = ros.collect(CraneState, "/crane/state_truth",
+                        QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE,
+                                   durability=DurabilityPolicy.VOLATILE))
+    client = ActionClient(ros.node, ExecuteMove, "/crane/execute_move")
+    deadline = time.monotonic() + 60
+    while not client.wait_for_server(timeout_sec=0.1):
+        ros.spin_for(0.05)
+        assert time.monotonic() < deadline, "execute_move server did not appear"
+    ros.spin_until(lambda: len(sway) > 10, 60, "sway estimates")
+    fut = client.send_goal_async(ExecuteMove.Goal(method="trapezoid", goal_trolley=4.0))
+    ros.spin_until(fut.done, 20, "goal response")
+    gh = fut.result()
+    assert gh.accepted
+    ros.spin_until(lambda: truth and abs(truth[-1].trolley_velocity) > 0.3, 60, "the trolley at speed")
+    harness.stop(est)
+    result = gh.get_result_async()
+    ros.spin_until(result.done, 60, "the aborted result")
+    res = result.result()
+    assert res.status == 6  # action_msgs/GoalStatus.STATUS_ABORTED
+    assert "sway estimate older than 0.3 s" in res.result.message
+    ros.spin_until(lambda: status[-1].state == ControllerStatus.STATE_FAULT, 20, "FAULT")
+    stopping = [s for s in status if s.state == ControllerStatus.STATE_STOPPING]
+    assert stopping and "sway estimate older than 0.3 s" in stopping[0].message
+    assert not status[-1].watchdog_ok
+    ros.spin_for(1.0)
+    last_sway = max(_t(s) for s in sway)
+    v_at_loss = max(abs(m.trolley_velocity) for m in truth if abs(_t(m) - last_sway) < 0.02)
+    still = [m for m in truth if _t(m) > last_sway and abs(m.trolley_velocity) < 0.01]
+    assert still, "the trolley did not stop"
+    t_stopped = _t(still[0]) - last_sway
+    assert t_stopped <= SWAY_TIMEOUT + v_at_loss / A_MAX + 0.15  # timeout + deceleration (+ drive settling)
+    assert all(abs(m.trolley_velocity) < 0.01 for m in truth if _t(m) > _t(still[0]) + 0.5)
+    assert ctl.alive() and all(p.alive() for p in harness.procs if p is not est)
