@@ -18,29 +18,18 @@ from dataclasses import dataclass, field
 from typing import Mapping, Sequence
 
 import numpy as np
-from crane_description import Crane, load
+from crane_description import Crane
 
 from .disturbances import Gust, PayloadMassChange, WindForce
 from .drives import AxisState, VelocityDrive, make_drive
 from .faults import Dropout, FrozenValue, NanBurst
 from .numeric_model import ACCELERATION, FORCE, AxisInput
-from .registry import MODEL_NAMES
+from .validation import check_rope_length, default_model, load_crane, resolve_model  # noqa: F401 (re-export)
 from .plant import Plant, make_plant
 from .stepper import DriveCommand
 from .sensors import Encoder, EncoderReading, HookImu, ImuSample, imu_spec
 
 COMMAND_MODES = ("velocity", "acceleration", "force")
-
-
-def default_model(crane: Crane) -> str:
-    """The richest model the crane's description supports."""
-    if crane.hook is not None:
-        return "double_pendulum"
-    if crane.bridge is not None:
-        return "gantry_3d"
-    if crane.hoist is not None:
-        return "planar_hoist"
-    return "planar"
 
 
 Windows = Sequence[tuple[float, float]]
@@ -51,7 +40,7 @@ class SimConfig:
     """Everything the simulated crane needs; every field is a sim_node parameter of the same name."""
 
     crane: str = "hoang_lab"  #: crane_description name (optionally name:variant)
-    model: str = ""  #: planar | planar_hoist | gantry_3d | double_pendulum; "" = richest the crane supports
+    model: str = "auto"  #: planar | planar_hoist | gantry_3d | double_pendulum; auto (or '') = the richest
     physics_dt: float = 1e-3  #: s, fixed inner integration step (RK4)
     control_period: float = 0.01  #: s, one lockstep step / realtime timer period (multiple of physics_dt)
     rope_length: float = 0.0  #: m, initial rope length (0 = the crane's nominal)
@@ -75,12 +64,8 @@ class SimConfig:
 
     def validate(self) -> Crane:
         """Raise ValueError naming the first invalid field; returns the loaded crane."""
-        try:
-            crane = load(self.crane)
-        except ValueError as exc:
-            raise ValueError(f"crane: {exc}") from None
-        if self.model and self.model not in MODEL_NAMES:
-            raise ValueError(f"model: unknown '{self.model}'; valid: {', '.join(MODEL_NAMES)} (or '' for auto)")
+        crane = load_crane(self.crane)
+        resolve_model(crane, self.model)
         for name in ("physics_dt", "control_period", "encoder_resolution"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
@@ -93,9 +78,7 @@ class SimConfig:
             v = getattr(self, name)
             if not (math.isfinite(v) and v >= 0):
                 raise ValueError(f"{name}: must be >= 0 (0 = crane default), got {v!r}")
-        if self.rope_length and not crane.rope.contains(self.rope_length):
-            raise ValueError(f"rope_length: {self.rope_length} m is outside the crane's range "
-                             f"[{crane.rope.min_length}, {crane.rope.max_length}] m")
+        check_rope_length(crane, self.rope_length)
         if self.imu_latency_samples < 0:
             raise ValueError(f"imu_latency_samples: must be >= 0, got {self.imu_latency_samples}")
         for name in ("initial_sway_x", "initial_sway_y"):
@@ -136,7 +119,7 @@ class CraneSimulator:
     def __init__(self, config: SimConfig) -> None:
         self.config = config
         self.crane = config.validate()
-        self.model_name = config.model or default_model(self.crane)
+        self.model_name = resolve_model(self.crane, config.model)
         self.steps_per_control = int(round(config.control_period / config.physics_dt))
         self.reset()
 
@@ -146,10 +129,7 @@ class CraneSimulator:
         c, cfg = self.crane, self.config
         rope = cfg.rope_length or None
         if state and state.get("rope_length"):
-            rope = float(state["rope_length"])
-            if not c.rope.contains(rope):
-                raise ValueError(f"rope_length: {rope} m is outside the crane's range "
-                                 f"[{c.rope.min_length}, {c.rope.max_length}] m")
+            rope = check_rope_length(c, float(state["rope_length"]))
         self.plant: Plant = make_plant(c, self.model_name, physics_dt=cfg.physics_dt, rope_length=rope)
         self.axes = tuple(a for a in ("trolley", "bridge", "hoist") if a in self.plant.model.axes
                           and any(ax.name == a for ax in c.axes))

@@ -5,6 +5,7 @@ import math
 import pytest
 
 pytest.importorskip("rclpy")
+pytestmark = pytest.mark.dds
 
 from crane_msgs.msg import AxisCommand, CraneState  # noqa: E402
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus  # noqa: E402
@@ -23,7 +24,7 @@ def _ns(stamp):
 @pytest.fixture(scope="module")
 def sim(harness, ros):
     proc = harness.start("crane_sim", "sim_node", params={
-        "crane": "hoang_lab", "control_period": PERIOD, "imu_noise": False, "imu_rate": 100.0,
+        "crane": "hoang_lab", "control_period": PERIOD, "imu_noise": False, "imu_rate": 100,  # an int: accepted
         "imu_latency_samples": 0, "cmd_timeout_s": 30.0, "publish_visualization": True})
     topics = {"truth": ros.collect(CraneState, "/crane/state_truth"),
               "joints": ros.collect(JointState, "/crane/joint_states"),
@@ -150,12 +151,36 @@ def test_free_swing_through_dds_has_the_pendulum_period(ros, sim):
 @pytest.mark.parametrize("params, expected", [
     ({"crane": "no_such_crane"}, "crane: unknown crane 'no_such_crane'"),
     ({"control_period": 0.0015}, "control_period: 0.0015 s must be a multiple of physics_dt"),
-    ({"mode": "warp"}, "mode: must be 'lockstep' or 'realtime'"),
-    ({"model": "quantum"}, "model: unknown 'quantum'"),
+    ({"mode": "warp"}, "'mode': must be one of lockstep, realtime"),
+    ({"model": "quantum"}, "'model': must be one of auto, planar"),
     ({"imu_dropout": [1.0, 2.0, 3.0]}, "imu_dropout: needs an even number"),
-    ({"initial_sway_x": 2.0}, "initial_sway_x: must be a finite angle"),
+    ({"initial_sway_x": 2.0}, "'initial_sway_x': must be ≤ 1.5 rad"),
+    ({"rope_length": 20.0}, "rope_length: 20 m is outside the crane's range"),
+    ({"crane_name": "container_gantry_45t"}, "unknown parameter 'crane_name' (did you mean crane?)"),
+    ({"imu_latency_samples": 0.5}, "imu_latency_samples: expected int, got float"),
 ])
 def test_invalid_parameter_stops_with_message(harness, params, expected):
     proc = harness.start("crane_sim", "sim_node", params=params, name="bad_sim")
     assert harness.wait_exit(proc, timeout_s=30) == 2
     assert expected in proc.log(), proc.tail()
+
+
+@pytest.mark.parametrize("args, expected", [
+    (("--crane", "container_gantry_45t"), "unknown argument '--crane' (parameters are set as --ros-args -p crane:="),
+    (("--ros-args", "--crane", "x"), "unknown ROS argument '--crane'"),
+])
+def test_unknown_flags_exit_2(harness, args, expected):
+    proc = harness.start("crane_sim", "sim_node", *args, name="bad_flag")
+    assert harness.wait_exit(proc, timeout_s=30) == 2
+    assert expected in proc.log(), proc.tail()
+
+
+def test_help_prints_the_parameter_table_and_exits_0(harness):
+    from crane_sim.params import PARAMS
+
+    proc = harness.start("crane_sim", "sim_node", "--help", name="help")
+    assert harness.wait_exit(proc, timeout_s=30) == 0
+    log = proc.log()
+    assert "sim_node" in log and "starting" not in log.lower()
+    lines = {ln.split()[0] for ln in log.splitlines() if ln.startswith("  ") and ln.split()}
+    assert set(PARAMS.names) <= lines, sorted(set(PARAMS.names) - lines)
