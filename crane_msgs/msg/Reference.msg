@@ -11,3 +11,5 @@ float64 rope_length                        # [m] design rope length
 float64 design_frequency                   # [rad/s] pendulum frequency the plan was designed for
 float64 predicted_max_sway                 # [rad] sway sign: see crane_msgs/CraneState
 float64 predicted_residual_sway            # [rad]
+float64 predicted_load_residual_sway       # [rad] hook block + load cranes (0 otherwise)
+float64 nonlinear_residual_sway            # [rad] on the crane's nonlinear model (0 = not computed)
