@@ -30,6 +30,7 @@ import numpy as np
 from scipy import signal
 
 from crane_description.physics import force_input_frequency, length_factor_residual
+from crane_description.reproduce import PRINTED, RECONSTRUCTED, Row
 
 from .drives import SpeedQuantizer
 from .friction import FrictionParams, StickSlipFriction
@@ -131,25 +132,30 @@ def steady_state_angle(window: tuple[float, float] = (25.0, 45.0)) -> float:
     return float(abs(sway[sel].mean()))
 
 
-def _row(quantity: str, paper: float, ours: float, tolerance: float, unit: str) -> dict:
-    """One reproduce row; ``tolerance`` is absolute, in ``unit`` (crane_sim.reproduce.within)."""
-    return {"source": "004", "quantity": quantity, "paper": paper, "ours": ours, "tolerance": tolerance,
-            "unit": unit}
-
-
-def reproduce_rows() -> list[dict]:
-    """Rows {source, quantity, paper, ours, tolerance, unit}: Table 2 (21 rows, tolerance max(15 %, 0.002 rad)),
-    the length-factor curve (8 points, 5 %), the steady-state angle (5 %)."""
-    rows = [_row(f"Table 2 residual, stiction/Coulomb {r['ratio']}, Fs {r['stiction']} N, Fc {r['coulomb']} N",
-                 r["paper"], round(r["ours"], 5), round(max(0.15 * r["paper"], 0.002), 5), "rad") for r in table2()]
+def reproduce_rows() -> list[Row]:
+    """[kress] rows: Table 2 (21 printed residuals), the length-factor curve (8 points of the reconstructed
+    analytic curve, crane_description.physics.length_factor_residual) and the steady-state angle."""
+    rows = []
+    for r in table2():
+        tol = max(0.15 * r["paper"], 0.002)
+        rows.append(Row(source="[kress] Table 2", quantity=f"residual p2p, stiction/Coulomb {r['ratio']}, "
+                        f"Fs {r['stiction']:g} N, Fc {r['coulomb']:g} N", ours=round(r["ours"], 6), unit="rad",
+                        tolerance=round(tol, 6), provenance=PRINTED, paper=r["paper"],
+                        why="paper prints 1-2 significant digits and not its friction law (ours: Karnopp "
+                            "stick-slip); 15 % (at least 0.002 rad) still separates rows whose Coulomb force "
+                            "differs by 25 N"))
     lfs = np.array(LENGTH_FACTORS)
-    res = normalized_residual(length_factor=lfs)
-    for lf, x in zip(lfs, res):
-        paper = round(float(length_factor_residual(lf, ZETA)), 4)
-        rows.append(_row(f"normalized residual at length factor {lf:g} (Fig. 3, reconstructed curve)", paper,
-                         round(float(x), 4), round(0.05 * paper, 4), "1"))
-    rows.append(_row("steady-state angle, 1 m/s-equivalent step, no friction", 0.1, round(steady_state_angle(), 5),
-                     0.005, "rad"))
+    for lf, x in zip(lfs, normalized_residual(length_factor=lfs)):
+        ref = float(length_factor_residual(lf, ZETA))
+        rows.append(Row(source="[kress] Fig. 3", quantity=f"normalized residual at length factor {lf:g}",
+                        ours=round(float(x), 6), unit="1", tolerance=round(0.05 * ref, 6), provenance=RECONSTRUCTED,
+                        expected=round(ref, 6),
+                        why="Fig. 3 is not printed as numbers: the reference is the notch's analytic residual "
+                            "|N(j w/sqrt(LF))|; 5 % = the nonlinear plant's amplitude-dependent detuning"))
+    rows.append(Row(source="[kress] Sec. 3", quantity="steady-state angle of the force step, no friction",
+                    ours=round(steady_state_angle(), 6), unit="rad", tolerance=0.005, provenance=PRINTED, paper=0.1,
+                    why="paper: 'approximately 0.1 rad'; the step F0 = (M+m) g 0.1 is chosen for it, so the row "
+                        "checks only the plant's statics", discriminating=False))
     return rows
 
 

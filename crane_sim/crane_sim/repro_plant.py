@@ -20,14 +20,9 @@ import math
 
 import numpy as np
 
+from crane_description.reproduce import PRINTED, Row
+
 from .offline import run_acceleration_profile
-
-Row = dict
-
-
-def _row(source: str, quantity: str, paper: float, ours: float, tolerance: float, unit: str) -> Row:
-    return {"source": source, "quantity": quantity, "paper": paper, "ours": round(float(ours), 6),
-            "tolerance": tolerance, "unit": unit}
 
 
 def plan_001(t: np.ndarray, a: float) -> np.ndarray:
@@ -58,10 +53,15 @@ def rows_001() -> list[Row]:
     amp = 0.5 * (th.max() - th.min())
     free = r.t > 30.0  # the swing left after the plan, free oscillation
     w = crossing_frequency(r.t[free], r.sway_y[free])
-    return [_row("001", "uncontrolled plan: theta1 oscillation amplitude, acceleration phase", 0.035, amp,
-                 0.15 * 0.035, "rad"),
-            _row("001", "uncontrolled plan: theta1 oscillation frequency", 0.70, w, 0.15 * 0.70, "rad/s"),
-            _row("001", "uncontrolled plan: load swing amplitude l*theta1", 0.70, 20.0 * amp, 0.15 * 0.70, "m")]
+    why = ("paper prints 2 digits read off its simulation plots with unprinted motor data; 15 % "
+           "separates the 0.15 m/s^2 step's response (a/g = 0.034 rad) from half or double of it")
+    return [Row("[alfares] Sec. 5", "uncontrolled plan: theta1 oscillation amplitude, acceleration phase",
+                round(float(amp), 6), "rad", 0.15 * 0.035, PRINTED, paper=0.035, why=why),
+            Row("[alfares] Sec. 5", "uncontrolled plan: theta1 oscillation frequency", round(float(w), 6),
+                "rad/s", 0.15 * 0.70, PRINTED, paper=0.70,
+                why="printed '0.7 Hz' read as rad/s (sqrt(g/l) = 0.700 rad/s at l = 20 m); 15 % as above"),
+            Row("[alfares] Sec. 5", "uncontrolled plan: load swing amplitude l*theta1", round(float(20.0 * amp), 6),
+                "m", 0.15 * 0.70, PRINTED, paper=0.70, why=why)]
 
 
 #: 000 Table 1 as printed: (case, amplitudes a_i [m/s²], switching times τ_i [s], θmax [deg])
@@ -95,6 +95,8 @@ def rows_000() -> list[Row]:
     for case, a, tau, paper in TABLE1_000:
         t, acc, _ = staircase_move(a, tau)
         r = run_acceleration_profile("hoang_lab", t, acc, model="planar", interpolation="zoh")
-        rows.append(_row("000", f"Table 1 {case}: max swing, nonlinear model", paper,
-                         math.degrees(float(np.abs(r.sway_x).max())), 0.02, "deg"))
+        rows.append(Row("[hoang2014] Table 1", f"{case}: max swing, nonlinear model",
+                        round(math.degrees(float(np.abs(r.sway_x).max())), 6), "deg", 0.02, PRINTED, paper=paper,
+                        why="paper prints 3 decimals; 0.02 deg (1-2 %) allows its rounded 4-decimal switching "
+                            "times and amplitudes"))
     return rows

@@ -1,8 +1,10 @@
-"""Kress & Noakes (seed 004) reproduction on the project's planar plant with stick–slip friction."""
+"""[kress] (Kress & Noakes) reproduction on the project's planar plant with stick–slip friction."""
 from __future__ import annotations
 
 import numpy as np
 import pytest
+
+from crane_description.reproduce import PRINTED, RECONSTRUCTED
 
 from crane_sim import repro_004 as r4
 
@@ -13,27 +15,30 @@ def rows():
 
 
 def _table2(rows):
-    out = [x for x in rows if x["quantity"].startswith("Table 2")]
+    out = [x for x in rows if x.source == "[kress] Table 2"]
     assert len(out) == 21
     return out
 
 
-def test_rows_have_the_reproduce_fields(rows):
+def test_rows_say_where_their_reference_comes_from(rows):
+    """Only Table 2's printed residuals (and the printed 0.1 rad) fill the paper column; the length-factor
+    references are the reconstructed analytic curve (expected), never 'paper'."""
     assert len(rows) == 21 + len(r4.LENGTH_FACTORS) + 1
-    for x in rows:
-        assert set(x) == {"source", "quantity", "paper", "ours", "tolerance", "unit"} and x["source"] == "004"
-        assert np.isfinite(x["ours"]) and x["tolerance"] > 0
+    assert [x.paper for x in _table2(rows)] == [r[3] for r in r4.TABLE2]
+    assert all(x.provenance == PRINTED for x in _table2(rows))
+    lf = [x for x in rows if "length factor" in x.quantity]
+    assert lf and all(x.provenance == RECONSTRUCTED and x.paper is None for x in lf)
+    assert all(x.why for x in rows) and all(np.isfinite(x.ours) for x in rows)
 
 
 def test_table2_each_row_within_tolerance(rows):
     for x in _table2(rows):
-        assert x["tolerance"] == pytest.approx(max(0.15 * x["paper"], 0.002), abs=1e-5)
-        assert abs(x["ours"] - x["paper"]) <= max(0.15 * x["paper"], 0.002), x
+        assert x.ok, x
 
 
 def test_table2_linear_in_coulomb_force(rows):
     co = np.array([r[2] for r in r4.TABLE2])
-    ours = np.array([x["ours"] for x in _table2(rows)])
+    ours = np.array([x.ours for x in _table2(rows)])
     slope, icpt = np.polyfit(co, ours, 1)
     r2 = 1.0 - np.sum((ours - (slope * co + icpt)) ** 2) / np.sum((ours - ours.mean()) ** 2)
     assert slope == pytest.approx(2.0e-4, rel=0.10)
@@ -44,7 +49,7 @@ def test_stiction_ratio_has_little_effect(rows):
     """004 conclusion 1: at equal Coulomb force the stiction/Coulomb ratio changes the residual by <= 0.002 rad."""
     by_fc: dict[float, list[float]] = {}
     for r, x in zip(r4.TABLE2, _table2(rows)):
-        by_fc.setdefault(r[2], []).append(x["ours"])
+        by_fc.setdefault(r[2], []).append(x.ours)
     shared = {fc: v for fc, v in by_fc.items() if len(v) > 1}
     assert len(shared) >= 5
     for fc, v in shared.items():
@@ -60,19 +65,19 @@ def test_stiction_decides_breakaway_not_residual():
 
 
 def test_length_factor_curve(rows):
-    lf_rows = [x for x in rows if "length factor" in x["quantity"]]
+    lf_rows = [x for x in rows if "length factor" in x.quantity]
     assert len(lf_rows) == len(r4.LENGTH_FACTORS)
     for lf, x in zip(r4.LENGTH_FACTORS, lf_rows):
-        assert x["ours"] == pytest.approx(x["paper"], rel=0.05)
+        assert x.ours == pytest.approx(x.expected, rel=0.05)
         if 0.8 <= lf <= 1.2:
-            assert x["ours"] <= 0.22
-    assert lf_rows[-1]["ours"] == pytest.approx(0.80, abs=0.02)
+            assert x.ours <= 0.22
+    assert lf_rows[-1].ours == pytest.approx(0.80, abs=0.02)
 
 
 def test_steady_state_angle(rows):
     x = rows[-1]
-    assert "steady-state" in x["quantity"]
-    assert x["ours"] == pytest.approx(0.1, rel=0.05)
+    assert "steady-state" in x.quantity and not x.discriminating  # the step is chosen for 0.1 rad
+    assert x.ours == pytest.approx(0.1, rel=0.05)
 
 
 def test_tuned_notch_removes_residual_unfiltered_step_does_not():

@@ -7,6 +7,8 @@ import numpy as np
 import pytest
 from crane_description import load
 
+from crane_description.reproduce import DERIVED, PRINTED, Row
+
 from crane_sim import cli, repro_plant, reproduce
 from crane_sim.numeric_model import acceleration, force
 from crane_sim.registry import make_model
@@ -112,17 +114,22 @@ def test_001_uncontrolled_plan_reproduces_paper_within_15_percent():
     rows = repro_plant.rows_001()
     assert len(rows) == 3
     for row in rows:
-        assert abs(row["ours"] - row["paper"]) <= 0.15 * row["paper"], row
+        assert abs(row.ours - row.paper) <= 0.15 * row.paper, row
 
 
-def test_reproduce_json_rows(capsys):
-    calls = []
-    extra = lambda: calls.append(1) or [{"source": "x", "quantity": "q", "paper": 1.0, "ours": 1.0,  # noqa: E731
-                                         "tolerance": 0.1, "unit": "m"}]
-    rows = reproduce.collect([repro_plant.rows_000, extra])
-    assert calls == [1] and len(rows) == 7
-    assert all(set(r) == {"source", "quantity", "paper", "ours", "tolerance", "unit"} for r in rows)
-    assert all(reproduce.within(r) for r in rows), rows
+def test_reproduce_rows_and_exit_status(capsys, monkeypatch):
+    """[hoang2014] Table 1 rows are printed numbers and all within tolerance; the executable's exit status is 0
+    when every row is ok and 1 as soon as one misses (a MISS must not pass silently)."""
+    rows = repro_plant.rows_000()
+    assert len(rows) == 6 and all(r.provenance == PRINTED and r.ok for r in rows), rows
+    miss = Row("[test]", "a deliberately wrong value", 2.0, "m", 0.1, DERIVED, expected=1.0, why="test")
+    monkeypatch.setattr(reproduce, "ROW_PRODUCERS", [lambda: rows])
+    assert reproduce.main([]) == 0
+    monkeypatch.setattr(reproduce, "ROW_PRODUCERS", [lambda: rows, lambda: [miss]])
+    capsys.readouterr()
+    assert reproduce.main(["--json"]) == 1
+    data = json.loads(capsys.readouterr().out)
+    assert [d["ok"] for d in data] == [True] * 6 + [False] and data[-1]["paper"] is None
 
 
 def test_simulate_cli_json_csv_and_bad_arguments(tmp_path, capsys):
