@@ -14,10 +14,11 @@ import math
 import sys
 
 import numpy as np
-from crane_description import CraneConfigError, available, load
+from crane_description.cliutil import ensure_parent, guard_pipe
 
-from .registry import MODEL_NAMES
 from .offline import SimResult, run_acceleration_profile
+from .params import MODEL_CHOICES
+from .validation import check_rope_length, load_crane, resolve_model
 
 
 def trapezoid(distance: float, v_max: float, a_max: float, dt: float) -> tuple[np.ndarray, np.ndarray]:
@@ -49,14 +50,16 @@ def _positive(kind):
 def parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="simulate", description=__doc__.splitlines()[0])
     ap.add_argument("--crane", default="hoang_lab", help="crane parameter set (crane_description)")
-    ap.add_argument("--model", default="planar", choices=MODEL_NAMES)
+    ap.add_argument("--model", default="auto", choices=MODEL_CHOICES,
+                    help="plant model (default auto: the richest the crane supports, as sim_node)")
     ap.add_argument("--axis", default="trolley", choices=("trolley", "bridge"))
     ap.add_argument("--distance", type=float, default=1.0, help="m, signed move distance")
     ap.add_argument("--velocity", type=_positive("velocity"), help="m/s (default: axis limit)")
     ap.add_argument("--acceleration", type=_positive("acceleration"), help="m/s² (default: axis limit)")
     ap.add_argument("--rope-length", type=_positive("rope length"), help="m (default: crane's)")
     ap.add_argument("--physics-dt", type=_positive("physics step"), default=1e-3, help="s")
-    ap.add_argument("--sample-dt", type=_positive("sample step"), default=0.01, help="s, output/profile grid")
+    ap.add_argument("--sample-dt", type=_positive("sample step"), default=0.01,
+                    help="s, profile and output (CSV) grid; a multiple of --physics-dt")
     ap.add_argument("--periods", type=_positive("periods"), default=3.0, help="residual window, pendulum periods")
     ap.add_argument("--json", action="store_true", help="print the metrics as JSON")
     ap.add_argument("--csv", metavar="FILE", help="write the time series to FILE")
@@ -73,7 +76,7 @@ def metrics(r: SimResult, axis: str) -> dict:
 
 def write_csv(path: str, r: SimResult) -> None:
     cols = r.as_dict()
-    with open(path, "w", newline="") as f:
+    with open(ensure_parent(path, "simulate"), "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(list(cols))
         for row in zip(*(np.asarray(v).ravel() for v in cols.values())):
@@ -83,17 +86,18 @@ def write_csv(path: str, r: SimResult) -> None:
 def simulate_main(argv: list[str] | None = None) -> int:
     ap = parser()
     a = ap.parse_args(argv)
-    if a.crane not in available():
-        ap.error(f"unknown crane '{a.crane}' (available: {', '.join(available())})")
-    try:
-        crane = load(a.crane)
+    try:  # the validation sim_node uses (crane_sim.validation): crane, model, rope length
+        crane = load_crane(a.crane)
+        model = resolve_model(crane, a.model)
+        rope = check_rope_length(crane, a.rope_length)
         ax = crane.axis(a.axis)
-    except (CraneConfigError, KeyError) as e:
-        ap.error(str(e))
-    if a.model in ("planar", "planar_hoist") and a.axis != "trolley":
-        ap.error(f"model '{a.model}' has only the trolley axis")
-    if a.sample_dt < a.physics_dt:
-        ap.error("--sample-dt must be >= --physics-dt")
+    except (ValueError, KeyError) as e:
+        ap.error(str(e).strip("'\""))
+    if model in ("planar", "planar_hoist") and a.axis != "trolley":
+        ap.error(f"model '{model}' has only the trolley axis")
+    ratio = a.sample_dt / a.physics_dt
+    if ratio < 1.0 - 1e-9 or abs(ratio - round(ratio)) > 1e-6 * ratio:
+        ap.error(f"--sample-dt {a.sample_dt} s must be a multiple of --physics-dt {a.physics_dt} s")
     if not math.isfinite(a.distance) or a.distance == 0.0:
         ap.error(f"--distance must be a finite, non-zero number of metres, got {a.distance}")
     if not ax.limits.contains(a.distance):  # the move starts at 0 on the rail
@@ -103,21 +107,23 @@ def simulate_main(argv: list[str] | None = None) -> int:
     acc = a.acceleration or ax.limits.max_acceleration
     t, prof = trapezoid(a.distance, v, acc, a.sample_dt)
     try:
-        r0 = run_acceleration_profile(crane, t, {a.axis: prof}, model=a.model, rope_length=a.rope_length,
+        r0 = run_acceleration_profile(crane, t, {a.axis: prof}, model=model, rope_length=rope,
                                       physics_dt=a.physics_dt, interpolation="zoh")
-        r = run_acceleration_profile(crane, t, {a.axis: prof}, model=a.model, rope_length=a.rope_length,
-                                     physics_dt=a.physics_dt, interpolation="zoh",
-                                     extra_time=a.periods * r0.period + a.sample_dt)
+        # rest after the move: whole output samples, so the run keeps the --sample-dt grid
+        extra = math.ceil((a.periods * r0.period + a.sample_dt) / a.sample_dt) * a.sample_dt
+        r = run_acceleration_profile(crane, t, {a.axis: prof}, model=model, rope_length=rope,
+                                     physics_dt=a.physics_dt, interpolation="zoh", extra_time=extra)
     except ValueError as e:
         ap.error(str(e))
     m = metrics(r, a.axis)
     if a.csv:
         write_csv(a.csv, r)
-    if a.json:
-        print(json.dumps(m))
-    elif not a.csv:
-        for k, val in m.items():
-            print(f"{k:18s} {val}")
+    with guard_pipe():
+        if a.json:
+            print(json.dumps(m))
+        elif not a.csv:
+            for k, val in m.items():
+                print(f"{k:18s} {val}")
     return 0
 
 
