@@ -2,14 +2,16 @@
 
 Subscribes (namespace /crane) ``hook/imu`` (sensor_msgs/Imu) and ``joint_states`` (sensor_msgs/JointState,
 transient-local like sim_node's); publishes ``sway`` (crane_msgs/SwayEstimate) once per accepted IMU sample,
-stamped with the IMU stamp and published from the IMU callback (lockstep runs stay deterministic), and health
-on ``/diagnostics``. IMU silence longer than imu_timeout_s (in message time, measured by joint_states stamps, or
+stamped with the IMU stamp, and health on ``/diagnostics``. With ``hold_for_joints`` (default) a sample is
+processed as soon as the joint readings up to its measurement time are in — in lockstep that is the same step
+(sim_node publishes the step's IMU samples, then its joint_states) — so the result equals the offline
+:class:`~crane_estimator.core.Estimator` on the same messages whatever order DDS delivers the two topics in. IMU silence longer than imu_timeout_s (in message time, measured by joint_states stamps, or
 in wall time) publishes an invalid estimate with a growing covariance and a warning.
 """
 from __future__ import annotations
 
-import math
 import time
+from collections import deque
 
 from crane_description import load
 from crane_description.ros_params import declare_parameters, run_node
@@ -57,6 +59,9 @@ class EstimatorNode(Node):
         self.crane_name = p["crane"]
         self.timeout_s = p["imu_timeout_s"]
         self.wall_timeout = p["wall_timeout"]
+        self.hold, self.hold_limit_s = p["hold_for_joints"], p["hold_limit_s"]
+        self._held: deque = deque()
+        self._joint_stamp: float | None = None
         self.published = 0
         self._rejected_before = 0
         self.received = 0
@@ -73,6 +78,26 @@ class EstimatorNode(Node):
 
     def _on_imu(self, m: Imu) -> None:
         self.received += 1
+        if not self.hold:
+            self._process(m)
+            return
+        self._held.append((m, time.monotonic()))
+        self._flush()
+
+    def _flush(self, force: bool = False) -> None:
+        """Process held samples whose measurement time the joint readings cover (or that waited too long)."""
+        lat = self.est.cfg.latency_s
+        while self._held:
+            m, since = self._held[0]
+            t = _sec(m.header.stamp)
+            newest = _sec(self._held[-1][0].header.stamp)
+            if not (force or self._joint_stamp is None or t - lat <= self._joint_stamp + 1e-9
+                    or newest - t > self.hold_limit_s or time.monotonic() - since > self.hold_limit_s):
+                break
+            self._held.popleft()
+            self._process(m)
+
+    def _process(self, m: Imu) -> None:
         a, w = m.linear_acceleration, m.angular_velocity
         e = self.est.imu(_sec(m.header.stamp), (a.x, a.y, a.z), (w.x, w.y, w.z), m.header.frame_id,
                          list(m.linear_acceleration_covariance), list(m.angular_velocity_covariance))
@@ -88,9 +113,12 @@ class EstimatorNode(Node):
             self.est.counts["joints_malformed"] += 1
             return
         self.est.joints(t, m.name, m.position)
+        self._joint_stamp = t if self._joint_stamp is None else max(self._joint_stamp, t)
+        self._flush()
         self._check(t)
 
     def _watchdog(self) -> None:
+        self._flush()  # samples that waited hold_limit_s of wall time
         if not self.wall_timeout or self._last_wall is None or self.est.last_stamp is None:
             return
         silent = time.monotonic() - self._last_wall

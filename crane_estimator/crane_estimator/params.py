@@ -24,6 +24,10 @@ PARAMS = ParamTable("estimator_node", "hook sway angle and rate from hook/imu an
           unit="s", min=-1.0, max=1.0),
     Param("imu_timeout_s", 0.2, "IMU silence before the estimate is invalid", unit="s", min=0.0,
           min_inclusive=False),
+    Param("hold_for_joints", True, "process an IMU sample once joint_states up to its measurement time are in "
+          "(deterministic whatever the DDS delivery order; adds at most one joint period of delay)"),
+    Param("hold_limit_s", 0.05, "hold_for_joints: process anyway when a held sample is this much older than the "
+          "newest IMU sample (message time) or has waited this long (wall time)", unit="s", min=0.0),
     Param("wall_timeout", True, "also detect IMU silence on the wall clock (false for lockstep runs, where the "
           "simulator waits for its commands); message time (joint_states stamps) is always checked"),
     Param("converge_time_s", 1.0, "good IMU time before valid = true", unit="s", min=0.0),

@@ -56,7 +56,7 @@ class PendulumConfig:
     kappa_walk: float = 2e-3  #: 1/√s, random walk of κ
     initial_angle_std: float = 0.05  #: rad
     initial_rate_std: float = 0.05  #: rad/s
-    initial_bias_std: float = 0.005  #: rad/s
+    initial_bias_std: float = 5e-4  #: rad/s, residual turn-on bias of a calibrated MEMS gyro [assumed]
     initial_kappa_std: float = 0.3  #: 1
     gate: float = 20.0  #: Mahalanobis gate (sigmas) of each scalar innovation; 0 = off
     gate_recovery: int = 3  #: after this many consecutive rejections of one measurement, accept it (model off)
