@@ -43,7 +43,7 @@ def bench_cores(n: int) -> None:
         f = PendulumEKF(cfg.pendulum)
         ts = []
         a = np.zeros(2)
-        for k in range(n):
+        for _ in range(n):
             g = rng.normal(0, 1e-3, 2)
             acc = rng.normal(0, 1e-2, 2)
             t0 = time.perf_counter()
@@ -54,7 +54,7 @@ def bench_cores(n: int) -> None:
         if crane_name == "hoang_lab":
             q = QuaternionEKF(cfg.quaternion)
             ts = []
-            for k in range(n):
+            for _ in range(n):
                 t0 = time.perf_counter()
                 q.predict(0.005, rng.normal(0, 1e-3, 3))
                 q.update(np.array([0.0, 0.0, 9.81]) + rng.normal(0, 1e-2, 3))
@@ -108,8 +108,11 @@ def bench_node(seconds: float) -> None:
             m.angular_velocity.y = 1e-3 * math.sin(k * 1e-3 * 2.86)
             pub.publish(m)
         sent_time = time.perf_counter() - t_start
-        probe.spin_until(lambda: len(got) >= n, 30, "all estimates") if True else None
-        probe.spin_for(2.5)
+        try:
+            probe.spin_until(lambda: len(got) >= n, 30, "all estimates")
+        except TimeoutError:
+            pass  # reported below as received < sent
+        probe.spin_for(2.5)  # one more /diagnostics report
         processed = "?"
         for d in reversed(diags):
             vals = {kv.key: kv.value for st in d.status for kv in st.values}

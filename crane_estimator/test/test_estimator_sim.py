@@ -68,21 +68,21 @@ def run(harness, ros):
 
     # warm-up: the sim's first IMU samples can reach the probe before DDS has matched the node's reader; the
     # comparison starts with the first sample the node estimated (joint_states are latched, so none is lost)
-    k = 0
+    k0 = 0
     while not sway:
-        assert k < 20, "estimator_node published nothing in 20 steps"
-        js = wait_step(k * PERIOD)
+        assert k0 < 20, "estimator_node published nothing in 20 steps"
+        js = wait_step(k0 * PERIOD)
         try:
             ros.spin_until(lambda: bool(sway), 2.0, "a first estimate")
             break
         except TimeoutError:
             pass
-        command(js, k * PERIOD)
-        k += 1
+        command(js, k0 * PERIOD)
+        k0 += 1
     first = _key(_t(sway[0].header.stamp))
     fed_imu = next(i for i, m in enumerate(imu) if _key(_t(m.header.stamp)) == first)
     fed_js = 0
-    for k in range(k, STEPS + 1):
+    for k in range(k0, STEPS + 1):
         t_k = k * PERIOD
         js = wait_step(t_k)
         for m in joints[fed_js:]:  # readings of earlier steps first (the warm-up's)
