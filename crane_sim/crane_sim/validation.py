@@ -50,6 +50,6 @@ def check_rope_length(crane: Crane, rope_length: float | None) -> float | None:
         return None
     v = float(rope_length)
     if not crane.rope.contains(v):
-        raise ValueError(f"rope_length: {v:g} m is outside the crane's range "
+        raise ValueError(f"rope_length: {v} m is outside the crane's range "
                          f"[{crane.rope.min_length:g}, {crane.rope.max_length:g}] m")
     return v

@@ -21,7 +21,7 @@ def _exit_code(argv, capsys) -> tuple[int, str]:
 
 
 @pytest.mark.parametrize("argv, why", [
-    (["--rope-length", "20"], "rope_length: 20 m is outside the crane's range [0.3, 1.5] m"),
+    (["--rope-length", "20"], "rope_length: 20.0 m is outside the crane's range [0.3, 1.5] m"),
     (["--model", "double_pendulum"], "double_pendulum needs a crane with a hook block"),
     (["--crane", "no_such_crane"], "crane: unknown crane 'no_such_crane'"),
     (["--sample-dt", "0.0015"], "must be a multiple of --physics-dt"),

@@ -155,7 +155,7 @@ def test_free_swing_through_dds_has_the_pendulum_period(ros, sim):
     ({"model": "quantum"}, "'model': must be one of auto, planar"),
     ({"imu_dropout": [1.0, 2.0, 3.0]}, "imu_dropout: needs an even number"),
     ({"initial_sway_x": 2.0}, "'initial_sway_x': must be ≤ 1.5 rad"),
-    ({"rope_length": 20.0}, "rope_length: 20 m is outside the crane's range"),
+    ({"rope_length": 20.0}, "rope_length: 20.0 m is outside the crane's range"),
     ({"crane_name": "container_gantry_45t"}, "unknown parameter 'crane_name' (did you mean crane?)"),
     ({"imu_latency_samples": 0.5}, "imu_latency_samples: expected int, got float"),
 ])

@@ -121,3 +121,21 @@ def test_constant_input_fast_path_equals_the_per_step_path(crane):
     ta, tb = fast.truth(), slow.truth()
     for key in ("trolley", "trolley_velocity", "sway_x", "sway_x_rate"):
         assert ta[key] == pytest.approx(tb[key], abs=1e-9)
+
+
+@pytest.mark.parametrize("crane", ["industrial_overhead_5t", "hoang_lab", "yusop_lab"])
+def test_velocity_commands_on_the_compiled_path_equal_the_per_step_drive(crane):
+    """Velocity drives run as sampled DriveCommands in C; the per-physics-step Python drive hook (taken when a
+    force hook is present) must give the same trajectory and IMU samples."""
+    fast, slow = (CraneSimulator(SimConfig(crane=crane, imu_noise=False)) for _ in range(2))
+    slow.plant.force_hooks.append(lambda t, plant: None)  # forces the per-step path, adds no force
+    imu = {id(s): [] for s in (fast, slow)}
+    for k in range(300):
+        for s in (fast, slow):
+            s.command("velocity", {a: (0.4 if k < 150 else -0.2) for a in s.axes if a != "hoist"})
+            imu[id(s)] += s.step().imu
+    a, b = fast.truth(), slow.truth()
+    for key in ("trolley", "trolley_velocity", "sway_x", "sway_x_rate"):
+        assert a[key] == pytest.approx(b[key], abs=1e-9), key
+    assert len(imu[id(fast)]) == len(imu[id(slow)]) > 0
+    np.testing.assert_allclose([s.accel for s in imu[id(fast)]], [s.accel for s in imu[id(slow)]], atol=1e-7)
