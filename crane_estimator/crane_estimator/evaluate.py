@@ -48,8 +48,8 @@ def main(argv: list[str] | None = None) -> int:
         crane = load(a.crane)
     except ValueError as exc:
         fail(f"--crane: {exc}", PROG)
-    rec = record(default_scenario(crane.name if not crane.variant else a.crane, duration=a.duration,
-                                  sim={"seed": a.seed}))
+    sc = default_scenario(crane.name if not crane.variant else a.crane, duration=a.duration, sim={"seed": a.seed})
+    rec = record(sc)
     rows = []
     for m in (METHODS if a.method == "all" else (a.method,)):
         est = run_estimator(rec, config_for_crane(rec.crane, method=m, adaptive=a.adaptive))
@@ -58,8 +58,9 @@ def main(argv: list[str] | None = None) -> int:
         if a.json:
             print(json.dumps(rows, indent=1))
         else:
-            print(f"crane {a.crane}: {a.duration:g} s (move 0.5-4 s, then free swing), errors after "
-                  f"{a.after:g} s")
+            mv = sc.moves[0]
+            print(f"crane {a.crane}: {a.duration:g} s (move {mv.start:g}-{mv.end:.2f} s, then free swing), errors "
+                  f"after {a.after:g} s")
             print(f"{'method':<11} {'angle RMSE':>11} {'angle max':>10} {'rate RMSE':>10} {'rate max':>9}  "
                   f"{'load RMSE':>9}")
             for r in rows:

@@ -134,5 +134,15 @@ def errors(rec: Recording, estimates: list[Estimate], method: str, after: float 
 
 
 def default_scenario(crane: str, **changes) -> Scenario:
-    """A move on every travel axis (0.5 s .. 4 s) followed by free swing, 20 s, realistic IMU."""
-    return replace(Scenario(crane=crane), **changes)
+    """A move on every travel axis (from 0.5 s, 3.5 s long or shorter so it ends before 80 % of the rail from
+    the start position) followed by free swing, 20 s, realistic IMU."""
+    from crane_description import load
+
+    c, m = load(crane), Move()
+    end = m.end
+    for a, frac in (("trolley", m.trolley), ("bridge", m.bridge)):
+        if any(ax.name == a for ax in c.axes):
+            lim = c.axis(a).limits
+            room = 0.8 * (lim.position_max - max(lim.position_min, 0.0))
+            end = min(end, m.start + room / (frac * lim.max_velocity))
+    return replace(Scenario(crane=crane, moves=(replace(m, end=end),)), **changes)
