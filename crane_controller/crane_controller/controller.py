@@ -38,7 +38,7 @@ class ControllerConfig:
     omega_d: float = 0.0  #: rad/s, partial_state Butterworth radius (0 = [imu2020]'s ratio 1.8/1.737 × ω1)
     design: str = "design2"  #: partial_state design1 | design2
     notch: bool = True  #: partial_state: [imu2020] eq. 26 notch (double-pendulum cranes)
-    position_gain: float = 0.0  #: 1/s, partial_state outer position loop (0 = 0.1 ω_d)
+    position_gain: float = 0.0  #: 1/s, partial_state outer position loop (0 = 0.3 ω_d)
     velocity_gain: float = 0.0  #: 1/s, force cranes: speed loop of acceleration laws (0 = 4 ω_d)
     smc: SmcGains = field(default_factory=SmcGains)
     soft_limit_margin: float = 0.05  #: m
@@ -81,7 +81,7 @@ class Controller:
                 self.gains = partial_state.design2(self.model, self.omega_d, notch)
             else:
                 raise ValueError(f"design: must be design1 or design2, got '{config.design}'")
-        self.kp = config.position_gain or 0.1 * self.omega_d
+        self.kp = config.position_gain or 0.3 * self.omega_d
         self.kv = config.velocity_gain or 4.0 * self.omega_d
         self.smc = {a: SlidingModeLaw(SmcPlant.from_crane(crane, a), config.smc, self.mode) for a in self.axes}
         self.mass = {a: self.smc[a].plant.moving_mass for a in self.axes}
@@ -157,9 +157,13 @@ class Controller:
                 self.state, self.message = IDLE, self.message
             self.reference = hold({a: refs[a].position for a in self.axes})
             self.t_start = t
+            if self.mode == FORCE:
+                for a in self.axes:
+                    self.v_int[a] = meas[a].velocity
         if self.state == FAULT and sway_ok and not self.message.startswith("joint_states"):
             self.state, self.message = IDLE, "recovered: " + self.message
-        use_sway = sway_ok and self.state != FAULT and sway is not None
+        # a controlled stop tracks the deceleration ramp only; the sway feedback resumes when the axis is at rest
+        use_sway = sway_ok and self.state not in (FAULT, STOPPING) and sway is not None
         sway = sway or {}
         values, sat = {}, False
         if self.state == FAULT:
@@ -192,10 +196,14 @@ class Controller:
                 # open loop: the planned speed (+ hold/stop tracking through the position when not a plan)
                 v = ref.velocity if law == "feedforward" else ref.velocity - self.kp * (m.position - ref.position)
                 return self._limit(a, v, m)
-            u = self.mass[a] * ref.acceleration + self.smc[a].plant.viscous * ref.velocity
-            if law != "feedforward":
-                u += self.mass[a] * (self.kv * (ref.velocity - m.velocity) + self.kp * self.kv * (ref.position - m.position))
-            return self._limit(a, u, m)
+            if law == "feedforward":
+                u = self.mass[a] * ref.acceleration + self.smc[a].plant.viscous * ref.velocity
+                return self._limit(a, u, m)
+            # hold / stop tracking without sway: PD on the reference, acceleration within the axis limit
+            acc = ref.acceleration + self.kv * (ref.velocity - m.velocity) + self.kp * self.kv * (ref.position - m.position)
+            acc_c = max(-lim.max_acceleration, min(lim.max_acceleration, acc))
+            u, sat = self._limit(a, self._force_for(a, acc_c, m, None, 0.0), m)
+            return u, sat or acc_c != acc
         g = self.gains
         d_theta, d_rate = s.angle - ref.sway, s.rate - ref.sway_rate
         sway_part = self.notch[a](-g.k1 * d_theta - g.k2 * d_rate)
@@ -207,8 +215,10 @@ class Controller:
             self.v_int[a] = self.v_prev[a] = v  # anti-windup: the integrator holds what was commanded
             return v, sat
         self.v_int[a] = max(-lim.max_velocity, min(lim.max_velocity, v_new))
-        u = self._force_for(a, acc, m, {SWAY_OF[a]: s}, self.kv * (self.v_int[a] - m.velocity))
-        return self._limit(a, u, m)
+        acc_total = acc + self.kv * (self.v_int[a] - m.velocity)
+        acc_c = max(-lim.max_acceleration, min(lim.max_acceleration, acc_total))
+        u, sat = self._limit(a, self._force_for(a, acc_c, m, {SWAY_OF[a]: s}, 0.0), m)
+        return u, sat or acc_c != acc_total
 
     def _force_for(self, a: str, acc: float, m: AxisMeas, sway, speed_loop: float) -> float:
         """Force realising the acceleration ``acc`` on the trolley–pendulum ([hoang2014] eqs 1–2 solved for u)."""

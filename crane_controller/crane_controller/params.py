@@ -17,7 +17,7 @@ PARAMS = ParamTable("controller_node", "anti-sway controller: control laws, supe
     Param("design", "design2", "partial_state design on double-pendulum cranes: design1 (reduced model) | "
           "design2 (partial pole placement, eq. 25)", choices=("design1", "design2")),
     Param("notch", True, "partial_state design2: the eq. 26 notch on the second mode"),
-    Param("position_gain", 0.0, "partial_state outer position loop (0 = 0.1 omega_d)", unit="1/s", min=0.0),
+    Param("position_gain", 0.0, "partial_state outer position loop (0 = 0.3 omega_d)", unit="1/s", min=0.0),
     Param("smc_lambda", 2.0, "SMC sliding-surface slope lambda", unit="1/s", min=0.0),
     Param("smc_k", 10.0, "SMC linear gain k", unit="N s/m", min=0.0),
     Param("smc_ks", 2.0, "SMC switching gain k_s", unit="N", min=0.0),

@@ -39,8 +39,8 @@ class Reference:
         tt = self.t
         if t <= tt[0]:
             i, f = 0, 0.0
-        elif t >= tt[-1]:
-            i, f = len(tt) - 1, 0.0
+        elif t >= tt[-1]:  # at rest at the goal; the nominal sway is zero (what the feedback should reach)
+            return {a: AxisRef(float(s["position"][-1]), float(s["velocity"][-1]), 0.0) for a, s in self.axes.items()}
         else:
             i = int(np.searchsorted(tt, t, side="right")) - 1
             f = (t - tt[i]) / (tt[i + 1] - tt[i])

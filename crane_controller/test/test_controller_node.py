@@ -27,8 +27,8 @@ def stack(harness, ros):
     harness.start("crane_estimator", "estimator_node", params={"crane": CRANE, "method": "pendulum"})
     harness.start("crane_planner", "planner_node", params={"crane": CRANE})
     harness.start("crane_controller", "controller_node", params={"crane": CRANE})
-    qos = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
-    status = ros.collect(ControllerStatus, "/crane/controller/status", 200)
+    qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
+    status = ros.collect(ControllerStatus, "/crane/controller/status", 1000)
     truth = ros.collect(CraneState, "/crane/state_truth", qos)
     client = ActionClient(ros.node, ExecuteMove, "/crane/execute_move")
     deadline = time.monotonic() + 60
@@ -36,7 +36,13 @@ def stack(harness, ros):
         ros.spin_for(0.05)
         assert time.monotonic() < deadline, harness.report() or "execute_move server did not appear"
     ros.spin_until(lambda: len(status) > 5, 60, "controller/status")
+    from crane_msgs.srv import PlanMove
+    ros.wait_for_service(PlanMove, "/crane/plan_move", timeout_s=60)
     return client, status, truth
+
+
+def _stamp(msg) -> float:
+    return msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
 
 
 def _send(ros, client, goal, timeout_s=20.0):
@@ -74,29 +80,38 @@ def test_invalid_trajectory_is_rejected_naming_it(ros, stack, times, positions, 
     assert message in res.result.message, res.result.message
 
 
-def test_execute_move_plans_completes_and_reports_the_true_residual(ros, stack):
+def _run_move(ros, stack, method, goal_trolley):
     client, status, truth = stack
     n0 = len(status)
     fb = []
-    fut = client.send_goal_async(ExecuteMove.Goal(method="zvd", goal_trolley=2.0), feedback_callback=fb.append)
+    fut = client.send_goal_async(ExecuteMove.Goal(method=method, goal_trolley=goal_trolley),
+                                 feedback_callback=fb.append)
     ros.spin_until(fut.done, 20, "goal response")
     gh = fut.result()
     assert gh.accepted
     res = _result(ros, gh).result
+    tracking = [s for s in status[n0:] if s.state == ControllerStatus.STATE_TRACKING]
+    assert tracking, f"no TRACKING status among {len(status) - n0} received during the move"
+    t0, t_end = _stamp(tracking[0]), _stamp(tracking[-1])
+    window = [abs(m.sway_x) for m in truth if t_end - 3 * PERIOD - 0.02 <= _stamp(m) <= t_end]
+    assert len(window) > 100
+    return res, fb, max(window), t0, t_end
+
+
+@pytest.mark.parametrize("method, goal, tol_deg", [("zvd", 2.0, 0.05), ("trapezoid", 0.5, 0.03)])
+def test_execute_move_plans_completes_and_reports_the_true_residual(ros, stack, method, goal, tol_deg):
+    """The zvd move leaves almost nothing (the estimator's noise dominates the max); the unshaped trapezoid
+    leaves a swing the feedback then damps: the reported residual is the sim's within the estimator accuracy."""
+    _, _, truth = stack
+    res, fb, true_residual, t0, t_end = _run_move(ros, stack, method, goal)
     assert res.success, res.message
     assert res.final_position_error < 0.005
     assert fb and max(f.feedback.progress for f in fb) == pytest.approx(1.0)
-    tracking = [s for s in status[n0:] if s.state == ControllerStatus.STATE_TRACKING]
-    t0 = tracking[0].header.stamp.sec + tracking[0].header.stamp.nanosec * 1e-9
-    t_end = tracking[-1].header.stamp.sec + tracking[-1].header.stamp.nanosec * 1e-9
-    window = [abs(m.sway_x) for m in truth
-              if t_end - 3 * PERIOD - 0.02 <= m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 <= t_end]
-    assert len(window) > 100
-    true_residual = max(window)
-    assert res.residual_sway == pytest.approx(true_residual, abs=math.radians(0.02))
+    assert res.residual_sway == pytest.approx(true_residual, abs=math.radians(tol_deg), rel=0.05)
     assert 0 < res.move_time < t_end - t0
-    final = [m for m in truth][-1]
-    assert abs(final.trolley - 2.0) < 0.005
+    assert abs(truth[-1].trolley - goal) < 0.005
+    if method == "trapezoid":
+        assert math.degrees(true_residual) > 0.3  # a residual worth comparing
 
 
 def test_goal_while_moving_is_rejected_and_cancel_stops_under_control(ros, stack):
@@ -113,11 +128,15 @@ def test_goal_while_moving_is_rejected_and_cancel_stops_under_control(ros, stack
     res = _result(ros, gh, 60)
     assert res.status == 5  # action_msgs/GoalStatus.STATUS_CANCELED
     assert "canceled" in res.result.message
-    states = [s.state for s in status[n0:]]
-    assert ControllerStatus.STATE_STOPPING in states
+    stopping = [_stamp(s) for s in status[n0:] if s.state == ControllerStatus.STATE_STOPPING]
+    assert stopping and "goal canceled" in [s.message for s in status[n0:]
+                                            if s.state == ControllerStatus.STATE_STOPPING][0]
     ros.spin_until(lambda: status[-1].state == ControllerStatus.STATE_IDLE, 10, "idle after the stop")
-    ros.spin_for(0.5)
-    assert abs(truth[-1].trolley_velocity) < 0.01
+    t0, t1 = stopping[0], stopping[-1]
+    v = [(_stamp(m), m.trolley_velocity) for m in truth if t0 - 0.02 <= _stamp(m) <= t1 + 0.02]
+    acc = [abs(b[1] - a[1]) / (b[0] - a[0]) for a, b in zip(v, v[1:]) if b[0] > a[0]]
+    assert max(acc) <= 1.0 * 1.3  # decelerated at about hoang_lab's 1 m/s² limit (force drive tracking lag)
+    assert abs(v[0][1]) > 0.1 and abs(v[-1][1]) < 0.05  # it was moving; at rest when the stop ends
 
 
 @pytest.mark.skipif(not hasattr(ExecuteMove.Goal(), "preempt"),

@@ -39,6 +39,8 @@ def test_estimator_killed_mid_move_gives_a_controlled_stop(harness, ros):
         ros.spin_for(0.05)
         assert time.monotonic() < deadline, "execute_move server did not appear"
     ros.spin_until(lambda: len(sway) > 10, 60, "sway estimates")
+    from crane_msgs.srv import PlanMove
+    ros.wait_for_service(PlanMove, "/crane/plan_move", timeout_s=60)
     fut = client.send_goal_async(ExecuteMove.Goal(method="trapezoid", goal_trolley=4.0))
     ros.spin_until(fut.done, 20, "goal response")
     gh = fut.result()
@@ -56,10 +58,12 @@ def test_estimator_killed_mid_move_gives_a_controlled_stop(harness, ros):
     assert not status[-1].watchdog_ok
     ros.spin_for(1.0)
     last_sway = max(_t(s) for s in sway)
-    v_at_loss = max(abs(m.trolley_velocity) for m in truth if abs(_t(m) - last_sway) < 0.02)
+    # the speed when the watchdog trips (the move keeps accelerating until the timeout runs out)
+    v_at_trip = max(abs(m.trolley_velocity) for m in truth
+                    if last_sway <= _t(m) <= last_sway + SWAY_TIMEOUT + 0.03)
     still = [m for m in truth if _t(m) > last_sway and abs(m.trolley_velocity) < 0.01]
     assert still, "the trolley did not stop"
     t_stopped = _t(still[0]) - last_sway
-    assert t_stopped <= SWAY_TIMEOUT + v_at_loss / A_MAX + 0.15  # timeout + deceleration (+ drive settling)
+    assert t_stopped <= SWAY_TIMEOUT + v_at_trip / A_MAX + 0.15  # timeout + deceleration (+ settling)
     assert all(abs(m.trolley_velocity) < 0.01 for m in truth if _t(m) > _t(still[0]) + 0.5)
     assert ctl.alive() and all(p.alive() for p in harness.procs if p is not est)
