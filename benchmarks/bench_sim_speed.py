@@ -1,13 +1,21 @@
-"""Offline plant speed (sim seconds per wall second at 1 ms physics) and a side-by-side with cranebench.
+"""Plant speed (sim seconds per wall second at 1 ms physics): offline, the sim node's simulator with velocity
+commands per seed crane, sim_node in lockstep against a trivial responder over DDS, and cranebench.
 
-Run: ./crane shell -c "python benchmarks/bench_sim_speed.py"
-Targets (issue): >= 200x planar, >= 30x gantry_3d and double_pendulum, batch of 1000 planar scenarios
->= 10,000 scenario-seconds per wall second. Prints figures; never fails on timing.
+Run: ./crane shell -c "python benchmarks/bench_sim_speed.py [--no-node] [--node-seconds 8]"
+Targets (issues): >= 200x planar, >= 30x gantry_3d and double_pendulum, batch of 1000 planar scenarios
+>= 10,000 scenario-seconds per wall second; the velocity-command plant (CraneSimulator.step with the crane's
+drives, IMU and encoders, 10 ms control period) >= 20x real time for every seed crane. The sim_node figure
+(lockstep, a responder in this process answering every state) has no target: it shows the per-step ROS cost.
+Prints figures; never fails on timing.
 """
 from __future__ import annotations
 
+import argparse
 import os
+import sys
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -42,7 +50,75 @@ def single(crane: str, model: str, T: float, backend: str) -> float:
     return T / w
 
 
+SEED_CRANES = ("hoang_lab", "hoang_lab_experiment", "industrial_overhead_5t", "ornl_overhead", "yusop_lab",
+               "container_gantry_45t")
+
+
+def simulator_speed(seconds: float = 1.5) -> None:
+    """CraneSimulator (what sim_node steps) with a velocity command on every travel axis."""
+    from crane_sim.simulator import CraneSimulator, SimConfig
+
+    print("velocity-command plant: CraneSimulator.step, 10 ms control, crane drives + IMU + encoders "
+          "(target >= 20x)")
+    for crane in SEED_CRANES:
+        s = CraneSimulator(SimConfig(crane=crane))
+        s.command("velocity", {a: 0.3 for a in s.axes if a != "hoist"})
+        s.step()
+        n, t0 = 0, time.perf_counter()
+        while time.perf_counter() - t0 < seconds:
+            s.step()
+            n += 1
+        w = time.perf_counter() - t0
+        kinds = ",".join(sorted({s.crane.axis(a).drive.kind for a in s.axes}))
+        print(f"  {crane:24s} {s.model_name:16s} {kinds:18s} {n * s.config.control_period / w:7.1f}x")
+
+
+def node_lockstep_speed(seconds: float, markers: bool, executor_note: str = "") -> None:
+    """sim_node in lockstep against a responder that answers every state_truth at once (no controller work)."""
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "crane_bringup"))
+    from crane_bringup.harness import Harness, RosProbe
+    from crane_msgs.msg import AxisCommand, CraneState
+
+    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    h = Harness(domain_id=95, log_dir=Path(tempfile.mkdtemp(prefix="bench-sim-node-")))
+    probe = None
+    try:
+        h.start("crane_sim", "sim_node", params={"crane": "hoang_lab", "publish_visualization": markers,
+                                                 "cmd_timeout_s": 30.0})
+        probe = RosProbe(95, "bench_responder")
+        pub = probe.node.create_publisher(AxisCommand, "/crane/cmd", 10)
+        last = []
+
+        def answer(msg: CraneState) -> None:
+            cmd = AxisCommand(mode=AxisCommand.MODE_VELOCITY, trolley=0.2)
+            cmd.header.stamp = msg.header.stamp
+            last.append(msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9)
+            pub.publish(cmd)
+
+        probe.node.create_subscription(CraneState, "/crane/state_truth", answer, 10)
+        probe.spin_until(lambda: probe.node.count_subscribers("/crane/cmd") > 0 and last, 30, "sim_node")
+        probe.spin_until(lambda: len(last) > 20, 30, "lockstep running")
+        t_sim0, t0 = last[-1], time.perf_counter()
+        probe.spin_for(seconds)
+        rate = (last[-1] - t_sim0) / (time.perf_counter() - t0)
+        print(f"  sim_node lockstep, trivial responder, markers {'on ' if markers else 'off'}: "
+              f"{rate:5.2f} sim s / wall s {executor_note}")
+    finally:
+        if probe is not None:
+            probe.close()
+        h.stop_all()
+
+
 def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--no-node", action="store_true", help="skip the sim_node (DDS) figures")
+    ap.add_argument("--node-seconds", type=float, default=8.0)
+    args = ap.parse_args()
+    simulator_speed()
+    if not args.no_node:
+        print("sim_node over DDS (loopback), 10 ms control period")
+        for markers in (False, True):
+            node_lockstep_speed(args.node_seconds, markers)
     print("offline speed, 1 ms physics, RK4 (sim s / wall s)")
     for crane, model, target in (("hoang_lab", "planar", 200), ("container_gantry_45t", "gantry_3d", 30),
                                  ("industrial_overhead_5t", "double_pendulum", 30),

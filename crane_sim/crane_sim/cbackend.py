@@ -23,7 +23,8 @@ import sympy as sp
 
 from .derivation import CompiledModel
 
-_MODES = {"force": 0, "acceleration": 1, "velocity": 2, "drive": 3}
+MOTOR_PARAMS, MOTOR_STATE = 26, 12  #: per-axis induction-motor arrays (see the C motor_update)
+_MODES = {"force": 0, "acceleration": 1, "velocity": 2, "drive": 3, "motor": 4}
 #: -fno-math-errno lets the compiler fuse sin/cos pairs (no effect on the values); no fast-math
 _CFLAGS = ("-O3", "-fno-math-errno", "-shared", "-fPIC")
 
@@ -143,11 +144,68 @@ int simulate(int steps, double dt, const double *p, const double *q0, const doub
     return 0;
 }
 
+
+/* Induction-motor speed drive (crane_sim.induction_motor.InductionMotorDrive.update, same operations):
+   P = Ls Lr Lm sigma a1 a2 a3 a4 a5 pole_pairs Rr gear_ratio wheel_radius kp_i ki_i kp_v ki_v moving_mass
+       max_acc max_vel max_torque force_per_torque u_max h i_d_ref psi_r_ref;
+   S = psi_sd psi_sq psi_rd psi_rq psi_r_est int_d int_q int_v v_set torque u_d u_q. Returns the axis force. */
+#define MP 26
+#define MS 12
+static void flux_deriv(const double *s, double ud, double uq, double wk, double wr, const double *P, double *d) {
+    double ws = wk - wr;
+    d[0] = ud - P[4] * s[0] + P[5] * s[2] + wk * s[1];
+    d[1] = uq - P[4] * s[1] + P[5] * s[3] - wk * s[0];
+    d[2] = -P[6] * s[2] + P[7] * s[0] + ws * s[3];
+    d[3] = -P[6] * s[3] + P[7] * s[1] - ws * s[2];
+}
+
+static double motor_update(double *S, const double *P, double vcmd, double v, double dt) {
+    double Ls = P[0], Lr = P[1], Lm = P[2], sg = P[3], pp = P[9], Rr = P[10], fpt = P[21];
+    if (vcmd > P[19]) vcmd = P[19]; else if (vcmd < -P[19]) vcmd = -P[19];
+    double lim = P[18] * dt, dv = vcmd - S[8];
+    if (dv > lim) dv = lim; else if (dv < -lim) dv = -lim;
+    S[8] += dv;
+    double err = S[8] - v, fmax = P[20] * fpt;
+    double f = P[15] * err + P[16] * S[7] + P[17] * dv / dt;
+    if (fabs(f) < fmax || f * err < 0.0) S[7] += err * dt;
+    if (f > fmax) f = fmax; else if (f < -fmax) f = -fmax;
+    double t_ref = f / fpt, w_r = pp * P[11] * v / P[12];
+    int n = (int)ceil(dt / P[23] - 1e-9), i, j;
+    if (n < 1) n = 1;
+    double h = dt / n, k_t = 1.5 * pp * Lm / Lr, t_sum = 0.0, ud = 0.0, uq = 0.0, kr = Lm / Lr;
+    for (i = 0; i < n; ++i) {
+        double psi_r = S[4] > 1e-3 * P[25] ? S[4] : 1e-3 * P[25];
+        double i_q_ref = t_ref / (k_t * psi_r);
+        double w_k = w_r + Rr * Lm * i_q_ref / (Lr * psi_r);
+        double i_d = (S[0] - kr * S[2]) / (sg * Ls), i_q = (S[1] - kr * S[3]) / (sg * Ls);
+        double e_d = P[24] - i_d, e_q = i_q_ref - i_q;
+        ud = P[13] * e_d + P[14] * S[5] - w_k * sg * Ls * i_q;
+        uq = P[13] * e_q + P[14] * S[6] + w_k * (sg * Ls * i_d + kr * psi_r);
+        double mag = hypot(ud, uq);
+        if (mag > P[22]) { ud = ud * P[22] / mag; uq = uq * P[22] / mag; }
+        else { S[5] += e_d * h; S[6] += e_q * h; }
+        double k1[4], k2[4], k3[4], k4[4], tmp[4];
+        flux_deriv(S, ud, uq, w_k, w_r, P, k1);
+        for (j = 0; j < 4; ++j) tmp[j] = S[j] + h / 2 * k1[j];
+        flux_deriv(tmp, ud, uq, w_k, w_r, P, k2);
+        for (j = 0; j < 4; ++j) tmp[j] = S[j] + h / 2 * k2[j];
+        flux_deriv(tmp, ud, uq, w_k, w_r, P, k3);
+        for (j = 0; j < 4; ++j) tmp[j] = S[j] + h * k3[j];
+        flux_deriv(tmp, ud, uq, w_k, w_r, P, k4);
+        for (j = 0; j < 4; ++j) S[j] = S[j] + h / 6.0 * (k1[j] + 2 * k2[j] + 2 * k3[j] + k4[j]);
+        double i_d_new = (S[0] - kr * S[2]) / (sg * Ls);
+        S[4] += h * Rr / Lr * (Lm * i_d_new - S[4]);
+        t_sum += P[8] * (S[1] * S[2] - S[0] * S[3]);
+    }
+    S[9] = t_sum / n; S[10] = ud; S[11] = uq;
+    return S[9] * fpt;
+}
+
 /* Advance one scenario in place by `steps` steps holding the inputs u (modes as simulate, 3 = sampled drive);
    qdd and force get the solution at the final state (the inputs resolved there). */
 int advance(int steps, double dt, const double *p, double *q, double *v, int na, const int *aidx,
             const int *mode_in, const double *uin, const double *tau, const double *amax, int ne, const double *es,
-            double *qdd, double *force) {
+            double *MSt, const double *MPa, double *qdd, double *force) {
     double a1[NQ], a2[NQ], a3[NQ], a4[NQ], qs[NQ], vs[NQ], u[NA], fdum[NA];
     int mode[NA], i, k, a;
     for (k = 0; k <= steps; ++k) {
@@ -157,6 +215,11 @@ int advance(int steps, double dt, const double *p, double *q, double *v, int na,
                 double acc = (uin[a] - v[aidx[a]]) / tau[a];
                 if (acc > amax[a]) acc = amax[a]; else if (acc < -amax[a]) acc = -amax[a];
                 mode[a] = 1; u[a] = acc;
+            } else if (mode_in[a] == 4) {  /* induction motor: updated at each step start; the final state's
+                                              solution uses the held force (no update) */
+                mode[a] = 0;
+                u[a] = k == steps ? MSt[a * MS + 9] * MPa[a * MP + 21]
+                                  : motor_update(MSt + a * MS, MPa + a * MP, uin[a], v[aidx[a]], dt);
             }
         }
         if (accel(q, v, p, na, aidx, mode, u, tau, ne, es, a1, force)) return k + 1;
@@ -338,21 +401,29 @@ class ScalarStepper:
                        for e in end_stops], float).reshape(-1)
         self._es = es if es.size else np.zeros(6)
         self._ne, self._na = len(end_stops), na
+        self.motor_state = np.zeros((max(na, 1), MOTOR_STATE))
+        self.motor_params = np.zeros((max(na, 1), MOTOR_PARAMS))
         lib.advance.restype = ctypes.c_int
         lib.advance.argtypes = [ip, dp] + [ctypes.c_void_p] * 3 + [ip] + [ctypes.c_void_p] * 5 + [ip] \
-            + [ctypes.c_void_p] * 3
+            + [ctypes.c_void_p] * 5
         self._ptrs = [a.ctypes.data for a in (self._p, self.q, self.qd)], \
             [a.ctypes.data for a in (self.aidx, self.mode, self.u, self.tau, self.amax)], \
-            [self._es.ctypes.data, self.qdd.ctypes.data, self.force.ctypes.data]
+            [a.ctypes.data for a in (self._es, self.motor_state, self.motor_params, self.qdd, self.force)]
 
     def advance(self, q: np.ndarray, qd: np.ndarray, steps: int, dt: float, modes: list[str], values: list[float],
-                taus: list[float], amax: list[float]):
+                taus: list[float], amax: list[float], motors: dict | None = None):
+        """``motors``: axis index -> InductionMotorDrive for "motor" mode axes (state copied in and back)."""
         self.q[:], self.qd[:] = q, qd
         for i, (m, v, t, a) in enumerate(zip(modes, values, taus, amax)):
             self.mode[i], self.u[i], self.tau[i], self.amax[i] = _MODES[m], v, t, a
+        for i, drive in (motors or {}).items():
+            self.motor_params[i] = drive.c_parameters()
+            self.motor_state[i] = drive.c_state()
         p0, p1, p2 = self._ptrs
         r = self.lib.advance(int(steps), float(dt), *p0, self._na, *p1, self._ne, *p2)
         if r:
             raise FloatingPointError(f"singular mass matrix in the compiled {self.cm.spec.name} model")
+        for i, drive in (motors or {}).items():
+            drive.set_c_state(self.motor_state[i])
         return self.q.copy(), self.qd.copy(), self.qdd.copy(), {a: float(self.force[i]) for i, a in
                                                                  enumerate(self.axes)}

@@ -177,6 +177,30 @@ class InductionMotorDrive:
         drive's first force command is ``force`` (N at the wheel/drum), e.g. the force that holds the load.
         Without it the integrator winds up from zero and a hanging load sags by about F/ki_v metres."""
         self.int_v = float(force) / self.ki_v
+        self.torque = float(force) / self.force_per_torque  # torque proving: the held force is the preload
+
+    # ---- the compiled backend's copy of this drive (crane_sim.cbackend motor_update) --------------------------
+    def c_parameters(self) -> list[float]:
+        c, m = self.c, self.motor
+        return [c.Ls, c.Lr, c.Lm, c.sigma, c.a1, c.a2, c.a3, c.a4, c.a5, float(c.pole_pairs), m.rotor_resistance,
+                m.gear_ratio, m.wheel_radius, self.kp_i, self.ki_i, self.kp_v, self.ki_v, self.moving_mass,
+                self.max_acceleration, self.max_velocity, self.max_torque, self.force_per_torque, self.u_max,
+                self.h, self.i_d_ref, self.psi_r_ref]
+
+    def c_state(self) -> list[float]:
+        return [*self.psi, self.psi_r_est, self.int_d, self.int_q, self.int_v, self.v_set, self.torque,
+                *self.voltage]
+
+    def set_c_state(self, s) -> None:
+        s = [float(x) for x in s]
+        self.psi, self.psi_r_est = tuple(s[0:4]), s[4]
+        self.int_d, self.int_q, self.int_v, self.v_set, self.torque = s[5:10]
+        self.voltage = (s[10], s[11])
+
+    @property
+    def held_force(self) -> float:
+        """N: the force of the last update (what the axis gets until the next one)."""
+        return self.torque * self.force_per_torque
 
     def _speed_loop(self, v_cmd: float, v: float, dt: float) -> float:
         v_cmd = max(-self.max_velocity, min(self.max_velocity, v_cmd))

@@ -23,7 +23,7 @@ import numpy as np
 from .end_stops import EndStop
 from .kinematics import HookKinematics
 from .numeric_model import ACCELERATION, FORCE, AxisInput, CraneModel, Inputs, Solution
-from .stepper import DriveCommand, VelocityCommand, accelerations, normalize, physics_step, resolve
+from .stepper import DriveCommand, MotorCommand, VelocityCommand, accelerations, normalize, physics_step, resolve
 
 InputHook = Callable[[float, "Plant", dict], dict]
 ForceHook = Callable[[float, "Plant"], "np.ndarray | None"]
@@ -137,10 +137,13 @@ class Plant:
                 self._fast = None
         if self._fast is None:
             return False
-        modes, vals, taus, amax = [], [], [], []
+        modes, vals, taus, amax, motors = [], [], [], [], {}
         for a in axes:
             v = given.get(a, AxisInput(ACCELERATION, 0.0))
-            if isinstance(v, DriveCommand):
+            if isinstance(v, MotorCommand):
+                motors[len(modes)] = v.drive
+                modes.append("motor"), taus.append(0.0), amax.append(0.0)
+            elif isinstance(v, DriveCommand):
                 modes.append("drive"), taus.append(v.time_constant), amax.append(v.max_acceleration)
             elif isinstance(v, VelocityCommand):
                 modes.append("velocity"), taus.append(v.time_constant), amax.append(0.0)
@@ -148,7 +151,7 @@ class Plant:
                 modes.append(v.mode), taus.append(0.0), amax.append(0.0)
             vals.append(float(v.value))
         self.q, self.qd, qdd, forces = self._fast.advance(self.q, self.qd, k, self.physics_dt, modes, vals, taus,
-                                                          amax)
+                                                          amax, motors)
         self.t += k * self.physics_dt
         # the solution at the new state with the held inputs (hook kinematics, axis forces)
         self.last_solution = Solution(qdd, {a: forces[a] for a in given})

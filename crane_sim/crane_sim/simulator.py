@@ -26,7 +26,7 @@ from .faults import Dropout, FrozenValue, NanBurst
 from .numeric_model import ACCELERATION, FORCE, AxisInput
 from .validation import check_rope_length, default_model, load_crane, resolve_model  # noqa: F401 (re-export)
 from .plant import Plant, make_plant
-from .stepper import DriveCommand
+from .stepper import DriveCommand, MotorCommand
 from .sensors import Encoder, EncoderReading, HookImu, ImuSample, imu_spec
 
 COMMAND_MODES = ("velocity", "acceleration", "force")
@@ -232,7 +232,7 @@ class CraneSimulator:
             drive = self._ideal[axis]
         if isinstance(drive, VelocityDrive):
             return drive.command(v, dt)  # sampled each physics step (also on the compiled path)
-        return drive.update(v, self._axis_state(axis), dt)
+        return MotorCommand(drive, v)  # stateful (induction motor): updated each physics step by the stepper
 
     def _inputs_now(self) -> dict[str, AxisInput]:
         return {a: self._input_for(a, self.config.physics_dt) for a in self.axes}
@@ -265,7 +265,7 @@ class CraneSimulator:
     def step(self) -> StepOutput:
         """Advance one control period holding the command; returns the IMU samples output during it
         (the samples at the new state's time included) and the axes that newly hit an end stop."""
-        constant = self._stateless_inputs() and not self.plant.force_hooks
+        constant = not self.plant.force_hooks
         if constant:
             self._step_constant_inputs()
         else:
@@ -276,13 +276,6 @@ class CraneSimulator:
         out, self._pending_imu = tuple(self._pending_imu), []
         return StepOutput(imu=out, end_stop_hits=self._check_end_stops())
 
-    def _stateless_inputs(self) -> bool:
-        """True when every axis input is constant over the period or a sampled velocity drive (not the
-        induction-motor model, whose electrical state is stepped in Python)."""
-        if self.command_mode != "velocity":
-            return True
-        return all(self.crane.axis(a).drive.kind != "induction_motor" for a in self.axes)
-
     def _check_end_stops(self) -> tuple[str, ...]:
         now = set(self.plant.in_contact())
         new = tuple(sorted(now - self._contact))
@@ -292,7 +285,7 @@ class CraneSimulator:
         return new
 
     def _step_constant_inputs(self) -> None:
-        """Commands held over the period (forces, accelerations, sampled velocity drives): integrate in chunks
+        """Commands held over the period (forces, accelerations, sampled velocity and motor drives): integrate in chunks
         between IMU sample instants without per-step Python callbacks (the plant's compiled path when friction
         does not act), sampling the IMU at each."""
         inputs = self._inputs_now()

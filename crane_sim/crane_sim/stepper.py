@@ -67,8 +67,18 @@ class DriveCommand:
     max_acceleration: float  #: m/s²
 
 
-StepInput = Union[AxisInput, VelocityCommand, DriveCommand]
-_COMMANDS = (AxisInput, VelocityCommand, DriveCommand)
+@dataclass(frozen=True)
+class MotorCommand:
+    """A velocity command to a stateful drive with ``update(command, AxisState, dt) -> AxisInput(force)`` and
+    ``held_force`` (crane_sim.induction_motor.InductionMotorDrive): updated once at each physics step start,
+    its force held over the step. Between steps (solutions for sensors) the held force applies, no update."""
+
+    drive: object
+    value: float  #: m/s
+
+
+StepInput = Union[AxisInput, VelocityCommand, DriveCommand, MotorCommand]
+_COMMANDS = (AxisInput, VelocityCommand, DriveCommand, MotorCommand)
 
 
 def normalize(inputs: Inputs | None) -> dict[str, StepInput]:
@@ -85,6 +95,8 @@ def resolve(model: CraneModel, inputs: Mapping[str, StepInput], qd: np.ndarray) 
         elif isinstance(inp, DriveCommand):
             acc = (inp.value - qd[..., model.axis_index(a)]) / inp.time_constant
             out[a] = AxisInput(ACCELERATION, np.clip(acc, -inp.max_acceleration, inp.max_acceleration))
+        elif isinstance(inp, MotorCommand):
+            out[a] = AxisInput(FORCE, inp.drive.held_force)
         else:
             out[a] = inp
     return out
@@ -159,8 +171,15 @@ def physics_step(model: CraneModel, t: float, q: np.ndarray, qd: np.ndarray, dt:
     actually applied (friction included). ``qd`` of a stuck axis is reset to 0 in a copy, never in place."""
     q, qd = np.asarray(q, float), np.array(qd, float)
     given = normalize(inputs)
-    drives = {a: inp for a, inp in given.items() if isinstance(inp, DriveCommand)}
-    given.update(resolve(model, drives, qd))  # drives are sampled at the step start and held
+    drives = {a: inp for a, inp in given.items() if isinstance(inp, (DriveCommand, MotorCommand))}
+    if any(isinstance(inp, MotorCommand) for inp in drives.values()):
+        from .drives import AxisState  # local: drives imports this module
+
+        for a, inp in drives.items():
+            if isinstance(inp, MotorCommand):
+                i = model.axis_index(a)
+                inp.drive.update(inp.value, AxisState(float(q[i]), float(qd[i])), dt)
+    given.update(resolve(model, drives, qd))  # drives are sampled (updated) at the step start and held
     end = None
     if inputs_end is not None:
         end = {a: v for a, v in normalize(inputs_end).items() if a not in drives}

@@ -123,7 +123,7 @@ def test_constant_input_fast_path_equals_the_per_step_path(crane):
         assert ta[key] == pytest.approx(tb[key], abs=1e-9)
 
 
-@pytest.mark.parametrize("crane", ["industrial_overhead_5t", "hoang_lab", "yusop_lab"])
+@pytest.mark.parametrize("crane", ["industrial_overhead_5t", "hoang_lab", "yusop_lab", "container_gantry_45t"])
 def test_velocity_commands_on_the_compiled_path_equal_the_per_step_drive(crane):
     """Velocity drives run as sampled DriveCommands in C; the per-physics-step Python drive hook (taken when a
     force hook is present) must give the same trajectory and IMU samples."""
