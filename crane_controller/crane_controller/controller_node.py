@@ -268,8 +268,8 @@ class ControllerNode(Node):
             v = getattr(goal, name)
             if not math.isfinite(v) or (name != "goal_trolley" and name != "goal_bridge" and v < 0):
                 raise ValueError(f"{name}: must be finite{'' if name.startswith('goal') else ' and >= 0'}, got {v}")
-        if not self.plan_client.service_is_ready():
-            raise ValueError("plan_move: the planner service is not available")
+        if not self.plan_client.service_is_ready() and not await self._service_ready(self.p["plan_timeout_s"]):
+            raise ValueError(f"plan_move: the planner service is not available (waited {self.p['plan_timeout_s']} s)")
         req = PlanMove.Request()
         req.method = goal.method or self.p["plan_method"]
         req.goal_trolley, req.move_bridge, req.goal_bridge = goal.goal_trolley, goal.move_bridge, goal.goal_bridge
@@ -297,6 +297,22 @@ class ControllerNode(Node):
             raise ValueError(f"plan_move: {res.message}")
         return trajectory_to_reference(res.trajectory, self.crane, req.rope_length, res.method,
                                        self.p["soft_limit_margin"])
+
+    def _service_ready(self, timeout_s: float) -> Future:
+        """A future that becomes True when plan_move is ready, False after ``timeout_s`` (polled at 10 Hz)."""
+        fut, deadline = Future(), time.monotonic() + timeout_s
+        timer = None
+
+        def poll() -> None:
+            ready = self.plan_client.service_is_ready()
+            if ready or time.monotonic() > deadline:
+                timer.cancel()
+                self.destroy_timer(timer)
+                if not fut.done():
+                    fut.set_result(ready)
+
+        timer = self.create_timer(0.1, poll)
+        return fut
 
     def _supervise_goal(self, t: float, out) -> None:
         gh, mon = self.goal, self.monitor
