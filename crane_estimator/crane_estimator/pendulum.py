@@ -73,6 +73,8 @@ class PendulumEKF:
         self.i_bias = 4 if cfg.double else 2
         self.rope_length = cfg.rope_length
         self.rope_rate = 0.0
+        self._q_cache: dict = {}
+        self._modes_cache: tuple[float, float] = (math.nan, math.nan)
         self.reset()
 
     def reset(self, angle: tuple[float, float] = (0.0, 0.0)) -> None:
@@ -94,69 +96,78 @@ class PendulumEKF:
         self.P = np.broadcast_to(np.diag(d**2), (2, n, n)).copy()
         self.last_nis = np.zeros(2)
         self.rejected = 0
-        self._streak = np.zeros((2, 2), dtype=int)  # consecutive rejections per (measurement, plane)
+        self._streak = [[0, 0], [0, 0]]  # consecutive rejections per (measurement, plane)
 
-    # ---- model -------------------------------------------------------------------------------------------
-    def _accel(self, x: np.ndarray, a: np.ndarray) -> np.ndarray:
-        """θ1'' (single) or (θ1'', θ2'') (double) per plane, shape (2,) or (2, 2)."""
+    # ---- model (plain floats per plane: numpy's per-call overhead dominates on 2-element arrays) ----------
+    def _accel_plane(self, xs: list, a: float) -> tuple[float, float]:
+        """(θ1'', θ2'') of one plane; θ2'' = 0 for the single pendulum."""
         c, g, l = self.cfg, self.cfg.gravity, self.rope_length
         if not c.double:
-            le = l / x[:, 3] if c.adaptive else l
-            return -(g * np.sin(x[:, 0]) + a * np.cos(x[:, 0])) / le - 2.0 * self.rope_rate / l * x[:, 1]
+            le = l / xs[3] if c.adaptive else l
+            t = xs[0]
+            return -(g * math.sin(t) + a * math.cos(t)) / le - 2.0 * self.rope_rate / l * xs[1], 0.0
         m1, m2, l2 = c.hook_mass, c.load_mass, c.sling_length
-        t1, t2, w1, w2 = x[:, 0], x[:, 1], x[:, 2], x[:, 3]
-        s12, c12 = np.sin(t1 - t2), np.cos(t1 - t2)
-        r1 = -m2 * l2 * w2**2 * s12 - (m1 + m2) * (g * np.sin(t1) + a * np.cos(t1))
-        r2 = l * w1**2 * s12 - g * np.sin(t2) - a * np.cos(t2)
+        t1, t2, w1, w2 = xs[0], xs[1], xs[2], xs[3]
+        s12, c12 = math.sin(t1 - t2), math.cos(t1 - t2)
+        r1 = -m2 * l2 * w2 * w2 * s12 - (m1 + m2) * (g * math.sin(t1) + a * math.cos(t1))
+        r2 = l * w1 * w1 * s12 - g * math.sin(t2) - a * math.cos(t2)
         a11, a12, a21, a22 = (m1 + m2) * l, m2 * l2 * c12, l * c12, l2
         det = a11 * a22 - a12 * a21
-        return np.stack(((a22 * r1 - a12 * r2) / det, (a11 * r2 - a21 * r1) / det), axis=1)
+        return (a22 * r1 - a12 * r2) / det, (a11 * r2 - a21 * r1) / det
 
-    def _jacobian(self, x: np.ndarray, a: np.ndarray) -> np.ndarray:
-        """Continuous-time A = ∂ẋ/∂x per plane (2, n, n) (double: small-angle coupling of the mass matrix)."""
+    def _accel(self, x: np.ndarray, a: np.ndarray) -> np.ndarray:
+        """θ1'' (single, shape (2,)) or (θ1'', θ2'') (double, shape (2, 2)) per plane."""
+        out = [self._accel_plane(xs, ap) for xs, ap in zip(x.tolist(), np.asarray(a, float).tolist())]
+        return np.array(out) if self.cfg.double else np.array([o[0] for o in out])
+
+    def _jacobian_plane(self, xs: list, a: float) -> list:
+        """Rows of A = ∂ẋ/∂x of one plane as a dense list (double: small-angle coupling of the mass matrix)."""
         c, g, l, n = self.cfg, self.cfg.gravity, self.rope_length, self.n
-        A = np.zeros((2, n, n))
+        A = [[0.0] * n for _ in range(n)]
         if not c.double:
-            k = x[:, 3] if c.adaptive else 1.0
-            A[:, 0, 1] = 1.0
-            A[:, 1, 0] = -k * (g * np.cos(x[:, 0]) - a * np.sin(x[:, 0])) / l
-            A[:, 1, 1] = -2.0 * self.rope_rate / l
+            k = xs[3] if c.adaptive else 1.0
+            st, ct = math.sin(xs[0]), math.cos(xs[0])
+            A[0][1] = 1.0
+            A[1][0] = -k * (g * ct - a * st) / l
+            A[1][1] = -2.0 * self.rope_rate / l
             if c.adaptive:
-                A[:, 1, 3] = -(g * np.sin(x[:, 0]) + a * np.cos(x[:, 0])) / l
+                A[1][3] = -(g * st + a * ct) / l
             return A
         m1, m2, l2 = c.hook_mass, c.load_mass, c.sling_length
-        k1 = -(m1 + m2) * (g * np.cos(x[:, 0]) - a * np.sin(x[:, 0]))
-        k2 = -(g * np.cos(x[:, 1]) - a * np.sin(x[:, 1]))
+        k1 = -(m1 + m2) * (g * math.cos(xs[0]) - a * math.sin(xs[0]))
+        k2 = -(g * math.cos(xs[1]) - a * math.sin(xs[1]))
         a11, a12, a21, a22 = (m1 + m2) * l, m2 * l2, l, l2
         det = a11 * a22 - a12 * a21
-        A[:, 0, 2] = A[:, 1, 3] = 1.0
-        A[:, 2, 0], A[:, 2, 1] = a22 * k1 / det, -a12 * k2 / det
-        A[:, 3, 0], A[:, 3, 1] = -a21 * k1 / det, a11 * k2 / det
+        A[0][2] = A[1][3] = 1.0
+        A[2][0], A[2][1] = a22 * k1 / det, -a12 * k2 / det
+        A[3][0], A[3][1] = -a21 * k1 / det, a11 * k2 / det
         return A
 
+    def _jacobian(self, x: np.ndarray, a: np.ndarray) -> np.ndarray:
+        """Continuous-time A per plane, (2, n, n)."""
+        return np.array([self._jacobian_plane(xs, ap) for xs, ap in zip(x.tolist(), np.asarray(a, float).tolist())])
+
     # ---- filter ------------------------------------------------------------------------------------------
-    def propagate(self, x: np.ndarray, a: np.ndarray, dt: float) -> np.ndarray:
-        """State after dt (s) with suspension acceleration a (2,) held (velocity-Verlet / Heun step)."""
-        x = x.copy()
+    def _propagate_plane(self, xs: list, a: float, dt: float) -> list:
+        """One plane's state after dt with a held (velocity-Verlet / Heun step)."""
+        xs = list(xs)
+        i = 2 if self.cfg.double else 1  # index of the first rate
+        d0 = self._accel_plane(xs, a)
+        x1 = list(xs)
+        x1[0] = xs[0] + xs[i] * dt + 0.5 * d0[0] * dt * dt
+        x1[i] = xs[i] + d0[0] * dt
         if self.cfg.double:
-            acc0 = self._accel(x, a)
-            th, w = x[:, 0:2], x[:, 2:4]
-            x1 = x.copy()
-            x1[:, 0:2] = th + w * dt + 0.5 * acc0 * dt * dt
-            x1[:, 2:4] = w + acc0 * dt
-            acc1 = self._accel(x1, a)
-            x[:, 0:2] = x1[:, 0:2]
-            x[:, 2:4] = w + 0.5 * (acc0 + acc1) * dt
-            return x
-        acc0 = self._accel(x, a)
-        th, w = x[:, 0], x[:, 1]
-        x1 = x.copy()
-        x1[:, 0] = th + w * dt + 0.5 * acc0 * dt * dt
-        x1[:, 1] = w + acc0 * dt
-        acc1 = self._accel(x1, a)
-        x[:, 0] = x1[:, 0]
-        x[:, 1] = w + 0.5 * (acc0 + acc1) * dt
-        return x
+            x1[1] = xs[1] + xs[3] * dt + 0.5 * d0[1] * dt * dt
+            x1[3] = xs[3] + d0[1] * dt
+        d1 = self._accel_plane(x1, a)
+        x1[i] = xs[i] + 0.5 * (d0[0] + d1[0]) * dt
+        if self.cfg.double:
+            x1[3] = xs[3] + 0.5 * (d0[1] + d1[1]) * dt
+        return x1
+
+    def propagate(self, x: np.ndarray, a: np.ndarray, dt: float) -> np.ndarray:
+        """State after dt (s) with suspension acceleration a (2,) held."""
+        return np.array([self._propagate_plane(xs, ap, dt) for xs, ap in zip(x.tolist(), np.asarray(a, float).tolist())])
 
     def predict(self, dt: float, a: np.ndarray) -> None:
         """Propagate state and covariance by dt (s) with suspension acceleration a = (a_x, a_y) (m/s²)."""
@@ -166,7 +177,18 @@ class PendulumEKF:
         A = self._jacobian(self.x, a)
         F = np.eye(self.n) + A * dt + (A @ A) * (0.5 * dt * dt)
         self.x = self.propagate(self.x, a, dt)
-        l = self.rope_length
+        P = F @ self.P @ F.transpose(0, 2, 1)
+        self.P = 0.5 * (P + P.transpose(0, 2, 1)) + self._process_noise(dt)  # symmetric after the updates
+
+    def _process_noise(self, dt: float) -> np.ndarray:
+        """Q for a step of dt at the current rope length (cached: both change rarely)."""
+        c, l = self.cfg, self.rope_length
+        key = (round(dt * 1e9), l)
+        Q = self._q_cache.get(key)
+        if Q is not None:
+            return Q
+        if len(self._q_cache) > 64:
+            self._q_cache.clear()
         Q = np.zeros((2, self.n, self.n))
         qa = (c.accel_input_noise / l) ** 2 * dt * dt + c.model_noise**2 * dt  # θ'' noise -> rate variance
         if c.double:
@@ -179,7 +201,8 @@ class PendulumEKF:
             if c.adaptive:
                 Q[:, 3, 3] = c.kappa_walk**2 * dt
         Q[:, self.i_bias, self.i_bias] = c.gyro_bias_walk**2 * dt
-        self.P = F @ self.P @ F.transpose(0, 2, 1) + Q
+        self._q_cache[key] = Q
+        return Q
 
     def _scalar_update(self, z: np.ndarray, zhat: np.ndarray, H: np.ndarray, r: float, use: np.ndarray,
                        kind: int = 0) -> np.ndarray:
@@ -188,24 +211,30 @@ class PendulumEKF:
         Gate: an innovation beyond ``gate`` sigmas is dropped as an outlier unless it is the
         ``gate_recovery``-th in a row (then the model, e.g. a lagging suspension acceleration, is what is off,
         and the measurement is taken)."""
-        PH = np.einsum("pij,pj->pi", self.P, H)
-        S = np.einsum("pi,pi->p", H, PH) + r
-        y = z - zhat
-        nis = y * y / S
-        gate = self.cfg.gate
-        ok = use & np.isfinite(y)
-        if gate > 0:
-            bad = ok & (nis > gate * gate)
-            streak = self._streak[kind]
-            streak[:] = np.where(bad, streak + 1, 0)
-            bad &= streak < self.cfg.gate_recovery
-            self.rejected += int(bad.sum())
-            ok = ok & ~bad
-        K = PH / S[:, None] * ok[:, None]
-        self.x = self.x + K * np.where(ok, y, 0.0)[:, None]
+        PH = (self.P @ H[:, :, None])[:, :, 0]
+        S = (PH * H).sum(axis=1) + r
+        y = np.asarray(z, float) - zhat
+        gate2 = self.cfg.gate ** 2
+        weights, innov, nis_out = [], [], []
+        for p, (yp, sp) in enumerate(zip(y.tolist(), S.tolist())):  # gating logic on plain floats
+            ok = bool(use[p]) and math.isfinite(yp)
+            nis = yp * yp / sp if ok else 0.0
+            if ok and gate2 > 0:
+                streak = self._streak[kind]
+                if nis > gate2:
+                    streak[p] += 1
+                    if streak[p] < self.cfg.gate_recovery:
+                        ok = False
+                        self.rejected += 1
+                else:
+                    streak[p] = 0
+            weights.append(1.0 / sp if ok else 0.0)
+            innov.append(yp if ok else 0.0)
+            nis_out.append(nis if ok else 0.0)
+        K = PH * np.array(weights)[:, None]
+        self.x = self.x + K * np.array(innov)[:, None]
         self.P = self.P - K[:, :, None] * PH[:, None, :]
-        self.P = 0.5 * (self.P + self.P.transpose(0, 2, 1))
-        return np.where(ok, nis, 0.0)
+        return np.array(nis_out)
 
     def update(self, gyro_plane: np.ndarray, accel_tangential: np.ndarray | None, a: np.ndarray,
                gyro_var: float | None = None, accel_var: float | None = None) -> np.ndarray:
@@ -274,9 +303,12 @@ class PendulumEKF:
         """rad/s used by the model: sqrt(κ g / l) (mean κ of both planes) or the double pendulum's first mode."""
         c = self.cfg
         if c.double:
-            from crane_description import double_pendulum_modes
+            if self._modes_cache[0] != self.rope_length:
+                from crane_description import double_pendulum_modes
 
-            return double_pendulum_modes(c.hook_mass, c.load_mass, self.rope_length, c.sling_length, c.gravity)[0]
+                w1 = double_pendulum_modes(c.hook_mass, c.load_mass, self.rope_length, c.sling_length, c.gravity)[0]
+                self._modes_cache = (self.rope_length, w1)
+            return self._modes_cache[1]
         return math.sqrt(max(self.kappa(), 1e-6) * c.gravity / self.rope_length)
 
     def kappa(self) -> float:
