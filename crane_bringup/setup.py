@@ -1,3 +1,5 @@
+import glob
+
 from setuptools import find_packages, setup
 
 PACKAGE = "crane_bringup"
@@ -8,6 +10,8 @@ EXECUTABLES = {
     "topic_pub": "crane_bringup.topic_tools:pub_main",
     "record": "crane_bringup.record:main",
     "compare": "crane_bringup.compare:main",
+    "run_scenario": "crane_bringup.run_scenario:main",
+    "demo": "crane_bringup.demo:main",
 }
 
 setup(
@@ -17,6 +21,8 @@ setup(
     data_files=[
         ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
         (f"share/{PACKAGE}", ["package.xml"]),
+        (f"share/{PACKAGE}/scenarios", sorted(glob.glob("scenarios/*.yaml"))),
+        (f"share/{PACKAGE}/launch", sorted(glob.glob("launch/*.launch.py"))),
     ],
     install_requires=["setuptools"],
     zip_safe=True,

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import re
+import signal
 import sys
 import time
 from datetime import datetime
@@ -65,8 +66,22 @@ class RecorderNode(Node):
         self._closed = False
         self.create_timer(p["discovery_period_s"], self._discover)
         self.create_timer(p["flush_interval_s"], self._flush)
+        # SIGINT/SIGTERM only set a flag: the default handlers raise inside whatever runs, which can be the middle
+        # of writing a record (a corrupt last chunk); a timer ends the node between two messages instead
+        self._stop_signal = 0
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(sig, self._on_signal)
+        self.create_timer(0.05, self._check_stop)
         self.get_logger().info(f"recording into {Path(output).resolve()}")
         self._discover()
+
+    def _on_signal(self, signum, frame) -> None:
+        self._stop_signal = signum
+
+    def _check_stop(self) -> None:
+        if self._stop_signal:
+            self.close()
+            raise SystemExit(0)
 
     def _selected(self, name: str) -> bool:
         if self.exclude is not None and self.exclude.search(name):

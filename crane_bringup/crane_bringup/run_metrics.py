@@ -53,6 +53,8 @@ def move_spec(run: Run) -> MoveSpec:
         return float(v) if v is not None else fallback
 
     goal = pick("goal", ref.get("goal"))
+    if goal is None and info.get("distance") is not None:
+        goal = pick("start", 0.0) + float(info["distance"])
     if goal is None:
         raise ValueError(f"{run.path}: no goal in the run information nor a reference")
     t0 = pick("move_start", ref.get("start_time", float(run.truth.t[0])))

@@ -68,8 +68,9 @@ def load_run(path: str | os.PathLike) -> Run:
     path = Path(path)
     meta = bagio.bag_info(path)
     info = dict(meta.run_info)
-    names = {k: topic(info, k) for k in ("state_truth", "sway", "cmd", "reference")}
+    names = {k: topic(info, k) for k in ("state_truth", "sway", "cmd", "reference", "controller/status")}
     truth, sway, cmd, ref, mode, has_load = [], [], [], None, None, False
+    tracking: list[float] = []
     for m in bagio.iter_messages(path, set(names.values())):
         msg = msgdefs.deserialize(m.data, m.msgtype)
         if m.topic == names["state_truth"]:
@@ -82,6 +83,9 @@ def load_run(path: str | os.PathLike) -> Run:
         elif m.topic == names["cmd"]:
             cmd.append((_t(msg.header.stamp), {f: getattr(msg, f) for f in CMD_FIELDS}))
             mode = int(msg.mode)
+        elif m.topic == names["controller/status"]:
+            if msg.state == 1:  # STATE_TRACKING: the move runs
+                tracking.append(_t(msg.header.stamp))
         elif m.topic == names["reference"]:
             pts = msg.trajectory.points
             ref = {"method": msg.method, "duration": msg.duration, "rope_length": msg.rope_length,
@@ -93,5 +97,7 @@ def load_run(path: str | os.PathLike) -> Run:
     truth_s = _series(truth, TRUTH_FIELDS)
     keep = np.concatenate([[True], np.diff(truth_s.t) > 0])
     truth_s = Series(truth_s.t[keep], {k: v[keep] for k, v in truth_s.values.items()})
+    if "move_start" not in info and tracking:
+        info["move_start"] = min(tracking)  # the controller's first tracking step
     return Run(path, info, truth_s, _series(sway, SWAY_FIELDS + ("valid",)) if sway else None,
                _series(cmd, CMD_FIELDS) if cmd else None, mode, ref, has_load, meta.counts, meta.complete)

@@ -1,0 +1,224 @@
+"""One run through the real nodes: sim_node, planner_node, estimator_node and controller_node as their own
+processes (``./crane run``, exactly what ``ros2 run`` starts) on one ROS_DOMAIN_ID, ``plan_move``, the
+``record`` process, ``execute_move``, and a clean stop by PID. Used by ``run_scenario`` (one call per run,
+possibly in parallel worker processes, each on its own domain)."""
+from __future__ import annotations
+
+import json
+import math
+import time
+import traceback
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+from .harness import Harness
+from .scenario import RunSpec
+from . import stack
+
+
+class NodeFailure(RuntimeError):
+    """A node died or did not become ready: names it and carries its log tail."""
+
+    def __init__(self, node: str, why: str, tail: str = ""):
+        super().__init__(f"{node}: {why}")
+        self.node, self.why, self.tail = node, why, tail
+
+
+@dataclass
+class RunResult:
+    name: str
+    ok: bool
+    bag: str
+    message: str = ""
+    wall_s: float = 0.0
+    sim_s: float = 0.0
+    failed_node: str = ""
+    log_tail: str = ""
+    action: dict = field(default_factory=dict)
+    plan: dict = field(default_factory=dict)
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+def _check(harness: Harness) -> None:
+    for p in harness.procs:
+        if not p.alive() and not p.stopped_by_us:
+            raise NodeFailure(p.name, f"exited with code {p.popen.returncode}", p.tail(30))
+
+
+def _wait(ros, harness: Harness, pred, timeout_s: float, what: str, node: str) -> None:
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        _check(harness)
+        if pred():
+            return
+        ros.executor.spin_once(timeout_sec=0.05)
+    if pred():
+        return
+    proc = next((p for p in harness.procs if p.name == node), None)
+    raise NodeFailure(node, f"timed out after {timeout_s:.0f} s waiting for {what}", proc.tail(30) if proc else "")
+
+
+def _stamp_s(msg) -> float:
+    return msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+
+
+def run_one(spec: RunSpec, bag_dir: str, domain: int, log_dir: str, startup_timeout_s: float = 90.0,
+            kill_after_s: float | None = None, kill_node: str = "") -> dict:
+    """Run ``spec``; returns :meth:`RunResult.as_dict` (never raises). ``kill_after_s``/``kill_node``: a fault
+    injection for tests (SIGKILL that node this long after the move started)."""
+    t_start = time.monotonic()
+    res = RunResult(spec.name, False, bag_dir)
+    harness = Harness(domain_id=domain, log_dir=Path(log_dir))
+    ros = None
+    recorder = None
+    try:
+        from .harness import RosProbe
+
+        harness.start("crane_sim", "sim_node", params=stack.sim_params(spec), name="sim_node")
+        harness.start("crane_planner", "planner_node", params=stack.planner_params(spec), name="planner_node")
+        if spec.estimator != "none":
+            harness.start("crane_estimator", "estimator_node", params=stack.estimator_params(spec),
+                          name="estimator_node")
+        harness.start("crane_controller", "controller_node", params=stack.controller_params(spec),
+                      name="controller_node")
+        ros = RosProbe(domain, name="run_scenario")
+        _execute(spec, harness, ros, res, startup_timeout_s, kill_after_s, kill_node)
+        recorder = next((p for p in harness.procs if p.name == "record"), None)
+    except NodeFailure as exc:
+        res.ok, res.message, res.failed_node, res.log_tail = False, str(exc), exc.node, exc.tail
+        recorder = next((p for p in harness.procs if p.name == "record"), None)
+    except Exception as exc:  # noqa: BLE001 - report, never leave processes behind
+        res.ok, res.message = False, f"{type(exc).__name__}: {exc}"
+        res.log_tail = traceback.format_exc(limit=5)
+        recorder = next((p for p in harness.procs if p.name == "record"), None)
+    finally:
+        # the controller first (the sim then waits), then the recorder (finalizes the bag), then the rest
+        for name in ("controller_node", "record", "estimator_node", "planner_node", "sim_node"):
+            for p in harness.procs:
+                if p.name == name and p.alive():
+                    harness.stop(p, timeout_s=10.0)
+        harness.stop_all()
+        if ros is not None:
+            try:
+                ros.close()
+            except Exception:  # noqa: BLE001
+                pass
+        if recorder is not None and recorder.popen.returncode not in (0, None) and res.ok:
+            res.ok, res.message = False, f"record exited with {recorder.popen.returncode}"
+            res.failed_node, res.log_tail = "record", recorder.tail(30)
+    res.wall_s = time.monotonic() - t_start
+    return res.as_dict()
+
+
+def _execute(spec: RunSpec, harness: Harness, ros, res: RunResult, startup_timeout_s: float,
+             kill_after_s: float | None, kill_node: str) -> None:
+    from rclpy.action import ActionClient
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    from sensor_msgs.msg import JointState
+
+    from crane_msgs.action import ExecuteMove
+    from crane_msgs.srv import PlanMove
+
+    latched = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    joints = ros.collect(JointState, "/crane/joint_states", latched)
+    plan_client = ros.node.create_client(PlanMove, "/crane/plan_move")
+    action = ActionClient(ros.node, ExecuteMove, "/crane/execute_move")
+    _wait(ros, harness, lambda: bool(joints), startup_timeout_s, "joint_states", "sim_node")
+    _wait(ros, harness, plan_client.service_is_ready, startup_timeout_s, "the plan_move service", "planner_node")
+    _wait(ros, harness, action.server_is_ready, startup_timeout_s, "the execute_move action", "controller_node")
+    if spec.estimator != "none":
+        _wait(ros, harness, lambda: ros.node.count_publishers("/crane/sway") > 0, startup_timeout_s,
+              "its sway publisher", "estimator_node")
+    start = float(joints[-1].position[list(joints[-1].name).index("trolley")])
+    m = spec.move
+    goal = m.goal if m.goal is not None else start + m.distance
+    design, _ = stack.rope_length(spec)
+    req = PlanMove.Request(method=spec.method, goal_trolley=goal, use_start=True, start_trolley=start,
+                           rope_length=design, sample_period=spec.control_period,
+                           max_velocity=m.max_velocity, max_acceleration=m.max_acceleration)
+    if m.bridge_distance is not None:
+        bstart = float(joints[-1].position[list(joints[-1].name).index("bridge")])
+        req.move_bridge, req.goal_bridge, req.start_bridge = True, bstart + m.bridge_distance, bstart
+    if m.hoist_to is not None:
+        req.hoist, req.goal_rope_length = True, m.hoist_to
+    for k, v in spec.options.items():
+        setattr(req, k, v)
+    future = plan_client.call_async(req)
+    _wait(ros, harness, future.done, 120.0, "a plan_move answer", "planner_node")
+    plan = future.result()
+    if not plan.success:
+        raise RuntimeError(f"plan_move refused {spec.method}: {plan.message}")
+    res.plan = {"method": plan.method, "duration": plan.duration, "rigid_body_time": plan.rigid_body_time,
+                "predicted_max_sway": plan.predicted_max_sway,
+                "predicted_residual_sway": plan.predicted_residual_sway, "design_frequency": plan.design_frequency,
+                "message": plan.message}
+    info = stack.run_info(spec)
+    info.update({"start": start, "goal": goal, "plan_duration": plan.duration,
+                 "rigid_body_time": plan.rigid_body_time, "design_frequency": plan.design_frequency,
+                 "predicted_residual_sway": plan.predicted_residual_sway,
+                 "predicted_max_sway": plan.predicted_max_sway})
+    rec_params = stack.recorder_params(spec, res.bag)
+    rec_params["run_info"] = json.dumps(info)
+    rec = harness.start("crane_bringup", "record", params=rec_params, name="record")
+    need = ["/crane/state_truth", "/crane/joint_states", "/crane/cmd"]
+
+    def recording() -> bool:
+        return all(any(i.node_name == "recorder" for i in ros.node.get_subscriptions_info_by_topic(t))
+                   for t in need)
+    _wait(ros, harness, recording, startup_timeout_s, "its subscriptions", "record")
+
+    goal_msg = ExecuteMove.Goal(trajectory=plan.trajectory, position_tolerance=m.position_tolerance)
+    goal_msg.reference.method = plan.method
+    goal_msg.reference.trajectory = plan.trajectory
+    goal_msg.reference.duration = plan.duration
+    goal_msg.reference.rope_length = design
+    goal_msg.reference.design_frequency = plan.design_frequency
+    goal_msg.reference.predicted_max_sway = plan.predicted_max_sway
+    goal_msg.reference.predicted_residual_sway = plan.predicted_residual_sway
+    period = 2 * math.pi / plan.design_frequency if plan.design_frequency > 0 else 3.0
+    extra = spec.duration or (3 * period * math.sqrt(max(spec.rope_factor, 1.0)) + 1.0)
+    goal_msg.timeout_s = plan.duration + extra + 5.0
+    for _ in range(20):
+        gf = action.send_goal_async(goal_msg)
+        _wait(ros, harness, gf.done, 60.0, "execute_move to accept the goal", "controller_node")
+        handle = gf.result()
+        if handle.accepted:
+            break
+        ros.spin_for(0.3)  # e.g. "no joint_states yet": retry
+    else:
+        raise NodeFailure("controller_node", "rejected execute_move 20 times",
+                          next(p for p in harness.procs if p.name == "controller_node").tail(30))
+    t_move = time.monotonic()
+    t_accept_sim = _stamp_s(joints[-1])
+    rf = handle.get_result_async()
+    wall_budget = 60.0 + 10.0 * (plan.duration + extra)
+    while not rf.done():
+        if kill_after_s is not None and time.monotonic() - t_move > kill_after_s:
+            victim = next(p for p in harness.procs if p.name == kill_node)
+            import os
+            import signal
+            os.killpg(victim.pid, signal.SIGKILL)
+            kill_after_s = None
+        _check(harness)
+        ros.executor.spin_once(timeout_sec=0.05)
+        if time.monotonic() - t_move > wall_budget:
+            raise NodeFailure("controller_node", f"no execute_move result within {wall_budget:.0f} s",
+                              next(p for p in harness.procs if p.name == "controller_node").tail(30))
+    r = rf.result().result
+    # keep the lockstep loop running (the controller holds) until the residual window at the actual rope is in
+    _, actual = stack.rope_length(spec)
+    from crane_description.physics import pendulum_period
+    t_needed = t_accept_sim + plan.duration + 3.0 * pendulum_period(actual) * 1.1 + 0.5
+    _wait(ros, harness, lambda: _stamp_s(joints[-1]) >= t_needed, wall_budget,
+          f"sim time {t_needed:.1f} s (the residual window)", "sim_node")
+    res.action = {"success": r.success, "message": r.message, "final_position_error": r.final_position_error,
+                  "residual_sway": r.residual_sway, "move_time": r.move_time}
+    res.sim_s = plan.duration + extra
+    res.ok = True
+    res.message = r.message
+    _check(harness)
+    ros.spin_for(0.3)  # the last messages reach the recorder
+    if not rec.alive():
+        raise NodeFailure("record", f"exited with code {rec.popen.returncode}", rec.tail(30))

@@ -1,0 +1,21 @@
+# The demo set: one method per family of the five papers on the [hoang2014] lab crane, rope as designed and 20 %
+# longer than the plans assume. (Every method is in `full`; the demo keeps six so that it fits in 5 minutes on a
+# 2-core machine: each run starts five processes and the four-node lockstep loop runs about 2x real time.) The controller follows each plan open loop
+# (feedforward) so the comparison is the methods'; the estimator runs alongside and its error is reported.
+name: demo
+description: "every method on hoang_lab, rope as designed and 20 % longer"
+crane: hoang_lab
+control_period: 0.02     # s: the lab rig's 20 ms cycle (shaped profiles keep their impulse timing to 10 ms)
+seed: 0
+duration: 0              # 3 pendulum periods + 1 s after each move
+moves:
+  - {distance: 2.0}
+rope_length_factors: [1.0, 1.2]
+runs:
+  - {method: trapezoid}      # unshaped baseline (rigid-body minimum time)
+  - {method: staircase}      # [hoang2014] trolley acceleration shaping
+  - {method: zv}             # [yusop2006] input shaping
+  - {method: zvd}            # [yusop2006] robust shaper
+  - {method: notch}          # [kress] notch prefilter
+  - {method: time_optimal}   # shortest zero-residual move for the same limits
+sensors: {imu_noise: true}
