@@ -28,6 +28,9 @@ def _stats(ts: list[float]) -> str:
     return f"median {np.median(a):7.1f} µs   p99 {np.percentile(a, 99):7.1f} µs"
 
 
+COV = [1e-4, 0.0, 0.0, 0.0, 1e-4, 0.0, 0.0, 0.0, 1e-4]  #: as sim_node sends them
+
+
 def bench_cores(n: int) -> None:
     from crane_description import load
 
@@ -68,7 +71,7 @@ def bench_cores(n: int) -> None:
                 if k % 2 == 0:
                     est.joints(t, ["trolley"], [0.0])
                 t0 = time.perf_counter()
-                est.imu(t, (0.0, 0.0, 9.81), tuple(rng.normal(0, 1e-3, 3)), crane.imu.frame_id)
+                est.imu(t, (0.0, 0.0, 9.81), tuple(rng.normal(0, 1e-3, 3)), crane.imu.frame_id, COV, COV)
                 ts.append(time.perf_counter() - t0)
             print(f"Estimator.imu() {method:<10} ({crane_name}):          {_stats(ts)}")
 

@@ -95,6 +95,7 @@ class Estimator:
         self.timed_out = False
         self.nis_sum, self.nis_n = 0.0, 0
         self._pending: list[tuple[float, list, list]] = []
+        self._cov_cache: dict[tuple, float] = {}
 
     # ---- inputs ------------------------------------------------------------------------------------------
     def joints(self, stamp: float, names, positions) -> None:
@@ -121,9 +122,15 @@ class Estimator:
         if value > 0:
             return value**2
         if msg_cov is not None:
-            c = [float(v) for v in msg_cov]
+            c = tuple(msg_cov)
+            var = self._cov_cache.get(c)
+            if var is not None:
+                return var
             if len(c) == 9 and c[0] > 0 and all(math.isfinite(v) for v in c):
-                return float(np.mean([c[0], c[4], c[8]]))
+                var = (float(c[0]) + float(c[4]) + float(c[8])) / 3.0
+                if len(self._cov_cache) < 16:  # a few distinct covariances per stream
+                    self._cov_cache[c] = var
+                return var
             self.counts["missing_covariance"] += 1
         return fallback**2
 
@@ -134,8 +141,8 @@ class Estimator:
         if cfg.frame_id and frame_id is not None and frame_id != cfg.frame_id:
             self.counts["wrong_frame"] += 1
             return None
-        accel, gyro = np.asarray(accel, float), np.asarray(gyro, float)
-        if not (math.isfinite(stamp) and np.all(np.isfinite(accel)) and np.all(np.isfinite(gyro))):
+        accel, gyro = [float(v) for v in accel], [float(v) for v in gyro]
+        if not (math.isfinite(stamp) and all(map(math.isfinite, accel)) and all(map(math.isfinite, gyro))):
             self.counts["non_finite"] += 1
             return None
         if self.last_stamp is not None and stamp <= self.last_stamp:
@@ -179,9 +186,9 @@ class Estimator:
 
     def _quaternion_step(self, stamp, dt, accel, gyro, gv, av) -> Estimate:
         q = self.quat
-        q.predict(min(dt, 1.0), gyro, gv)
+        q.predict(min(dt, 1.0), np.array(gyro), gv)
         before = q.rejected
-        nis = q.update(accel, av)
+        nis = q.update(np.array(accel), av)
         self.counts["rejected_outliers"] += q.rejected - before
         self._nis(nis)
         ang, rate = q.sway()

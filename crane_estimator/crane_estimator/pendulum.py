@@ -173,7 +173,6 @@ class PendulumEKF:
         """Propagate state and covariance by dt (s) with suspension acceleration a = (a_x, a_y) (m/s²)."""
         if dt <= 0.0:
             return
-        c = self.cfg
         A = self._jacobian(self.x, a)
         F = np.eye(self.n) + A * dt + (A @ A) * (0.5 * dt * dt)
         self.x = self.propagate(self.x, a, dt)
@@ -292,12 +291,9 @@ class PendulumEKF:
     def hook_covariance(self) -> np.ndarray:
         """4x4 covariance of [sway_x, sway_y, sway_x_rate, sway_y_rate] (planes independent)."""
         i, j = 0, (2 if self.cfg.double else 1)
-        out = np.zeros((4, 4))
-        for p in range(2):
-            out[p, p] = self.P[p, i, i]
-            out[2 + p, 2 + p] = self.P[p, j, j]
-            out[p, 2 + p] = out[2 + p, p] = self.P[p, i, j]
-        return out
+        (ax, bx), (ay, by) = ((P[i][i], P[j][j]) for P in self.P.tolist())
+        cx, cy = self.P[0, i, j], self.P[1, i, j]
+        return np.array([[ax, 0.0, cx, 0.0], [0.0, ay, 0.0, cy], [cx, 0.0, bx, 0.0], [0.0, cy, 0.0, by]])
 
     def natural_frequency(self) -> float:
         """rad/s used by the model: sqrt(κ g / l) (mean κ of both planes) or the double pendulum's first mode."""
