@@ -113,8 +113,10 @@ def settle_figure() -> None:
         arr = np.array(load_x)
         t, xl, vt = arr[:, 0], arr[:, 1], arr[:, 2]
         moving = np.nonzero(np.abs(vt) > 1e-3)[0]
-        i_stop = int(moving[-1]) + 1 if moving.size else 0
-        err_stop = xl[min(i_stop, len(xl) - 1)] - 20.0
+        i_stop = min(int(moving[-1]) + 1, len(t) - 1) if moving.size else 0
+        # "the trolley stops": the end of the plan (the feedback may keep trimming the position afterwards)
+        i_stop = min(i_stop, int(round(p.duration / 0.01)))
+        err_stop = xl[i_stop] - 20.0
         outside = np.nonzero(np.abs(xl - 20.0) > 0.010)[0]
         t_in = t[outside[-1] + 1] - t[i_stop] if outside.size and outside[-1] + 1 < len(t) else math.nan
         print(f"   {law:14s} trolley stops at t = {t[i_stop]:.2f} s (plan {p.duration:.2f} s): load error "
