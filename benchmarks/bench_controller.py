@@ -106,7 +106,7 @@ def settle_figure() -> None:
         sim = CraneSimulator(SimConfig(crane="ornl_overhead", control_period=0.01, rope_length=12.0))
         ctl = Controller(c, ControllerConfig(law=law, rope_length=10.0))
         load_x: list[tuple[float, float, float]] = []
-        tr = closed_loop.run(sim, ctl, p.duration + 30.0, reference.from_plan(p, c), sway_source=EstimatorSway(c),
+        closed_loop.run(sim, ctl, p.duration + 30.0, reference.from_plan(p, c), sway_source=EstimatorSway(c),
                              on_step=lambda s, _c, _o: load_x.append(
                                  (s.t, s.truth()["trolley"] + 12.0 * math.sin(s.truth()["sway_x"]),
                                   s.truth()["trolley_velocity"])))
@@ -118,10 +118,15 @@ def settle_figure() -> None:
         i_stop = min(i_stop, int(round(p.duration / 0.01)))
         err_stop = xl[i_stop] - 20.0
         outside = np.nonzero(np.abs(xl - 20.0) > 0.010)[0]
-        t_in = t[outside[-1] + 1] - t[i_stop] if outside.size and outside[-1] + 1 < len(t) else math.nan
-        print(f"   {law:14s} trolley stops at t = {t[i_stop]:.2f} s (plan {p.duration:.2f} s): load error "
-              f"{err_stop * 1e3:+.1f} mm; stays within ±10 mm {max(t_in, 0.0):.2f} s after the stop"
-              + ("" if outside.size else " (always)"))
+        tail = np.abs(xl[t >= t[-1] - 10.0] - 20.0).max()
+        if not outside.size:
+            settle = "always within ±10 mm"
+        elif outside[-1] + 1 < len(t) and t[outside[-1] + 1] < t[-1] - 1.0:
+            settle = f"within ±10 mm from {max(0.0, t[outside[-1] + 1] - t[i_stop]):.2f} s after the stop"
+        else:
+            settle = "never stays within ±10 mm in the 30 s after the plan"
+        print(f"   {law:14s} at the plan end (t = {t[i_stop]:.2f} s): load error {err_stop * 1e3:+.1f} mm; "
+              f"{settle}; max |error| over the last 10 s {tail * 1e3:.1f} mm")
 
 
 def main() -> int:

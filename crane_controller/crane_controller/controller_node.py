@@ -39,7 +39,7 @@ from .params import PARAMS
 from .reference import ReferenceError
 from .ros_convert import stamp_s, to_stamp, trajectory_to_reference
 from .smc import SmcGains
-from .types import FORCE, AxisMeas, Sway
+from .types import AxisMeas, Sway
 
 STATE_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 _MODE = {"velocity": AxisCommand.MODE_VELOCITY, "force": AxisCommand.MODE_FORCE,

@@ -1,6 +1,5 @@
 """Watchdog over DDS: the estimator process is killed mid-move; controller_node stops the trolley under control
 within its sway timeout plus the deceleration time, the status says why, the goal is aborted, nothing crashes."""
-import math
 import time
 
 import pytest
