@@ -95,7 +95,9 @@ def node_lockstep_speed(seconds: float, markers: bool, executor_note: str = "") 
             last.append(msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9)
             pub.publish(cmd)
 
-        probe.node.create_subscription(CraneState, "/crane/state_truth", answer, 10)
+        from crane_sim.sim_node import STATE_QOS  # transient local: the t = 0 state was published before we joined
+
+        probe.node.create_subscription(CraneState, "/crane/state_truth", answer, STATE_QOS)
         probe.spin_until(lambda: probe.node.count_subscribers("/crane/cmd") > 0 and last, 30, "sim_node")
         probe.spin_until(lambda: len(last) > 20, 30, "lockstep running")
         t_sim0, t0 = last[-1], time.perf_counter()

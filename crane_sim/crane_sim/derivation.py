@@ -8,7 +8,7 @@ dissipation function and which coordinate each axis drives. The equations of mot
 
 follow by Lagrange's equations. The symbolic work is done by sympy (a well-kept, widely used computer-algebra
 library — it beats a hand-written Lagrange derivation per model, whose sign slips are exactly what the printed
-appendix of seed 001 shows) exactly once per model structure, then lambdified to numpy with common-subexpression
+appendix of [alfares] shows) exactly once per model structure, then lambdified to numpy with common-subexpression
 elimination and cached. The numeric functions broadcast over any leading batch shape (scenarios).
 
 World frame: x along the trolley girder, y along the rails, z up (REP-103); gravity is -g e_z.

@@ -5,21 +5,21 @@ Every drive has ``update(command, state, dt) -> AxisInput``, where AxisInput is 
 returned input for the next step of ``dt`` seconds:
 
 - :class:`ForceDrive`: the command is a force (N), clipped to ±max_force -> ``AxisInput("force", F)``.
-- :class:`VelocityDrive`: the ideal velocity drive of 003 (the cart acceleration is the input), with an optional
-  first-order lag τ (VFD speed-loop/ramp lag), an acceleration limit and 004's speed discretization:
+- :class:`VelocityDrive`: the ideal velocity drive of [imu2020] (the cart acceleration is the input), with an optional
+  first-order lag τ (VFD speed-loop/ramp lag), an acceleration limit and [kress]'s speed discretization:
 
       v_q = Q_N(v_cmd)                       (quantizer, below; identity when N = 0)
       a   = sat_{±a_max}((v_q − v)/τ)        (τ > 0: v follows v_q as 1/(τ s + 1))
       a   = sat_{±a_max}((v_q − v)/dt)       (τ = 0: reaches v_q in one step, the ideal drive)
       -> AxisInput("acceleration", a); the plant reports the force it took.
 
-- :class:`crane_sim.induction_motor.InductionMotorDrive`: flux model + field-oriented speed control (001).
+- :class:`crane_sim.induction_motor.InductionMotorDrive`: flux model + field-oriented speed control ([alfares]).
 
-Speed discretization N:1 (004 Sec. 3.2: "10:1 means one has 0, 0.1·(full scale), 0.2·(full scale), …, (full
-scale) available"). 004 does not say how a value between two levels is mapped; :class:`SpeedQuantizer` rounds to
+Speed discretization N:1 ([kress] Sec. 3.2: "10:1 means one has 0, 0.1·(full scale), 0.2·(full scale), …, (full
+scale) available"). [kress] does not say how a value between two levels is mapped; :class:`SpeedQuantizer` rounds to
 the nearest level (``mode="round"``, default) or truncates toward zero (``"floor"``) — the choice changes the
 residual sway a lot (see docs/methods.md, crane_sim drives section); ``limit`` saturates the output (default: none, the
-levels continue above full scale, which is what reproduces the reconstructed 004 Fig. 2 values).
+levels continue above full scale, which is what reproduces the reconstructed [kress] Fig. 2 values).
 """
 from __future__ import annotations
 
@@ -42,7 +42,7 @@ class AxisState:
 
 @dataclass(frozen=True)
 class SpeedQuantizer:
-    """N:1 speed discretization (004 Sec. 3.2): levels k·full_scale/N, k integer.
+    """N:1 speed discretization ([kress] Sec. 3.2): levels k·full_scale/N, k integer.
 
     ``mode``: "round" (nearest level) or "floor" (toward zero). ``limit``: |output| cap (same unit as the input,
     ``None`` = no cap). ``steps`` = 0 means continuous (identity).

@@ -1,6 +1,6 @@
-"""Axis friction: viscous + Coulomb + stiction with stick–slip (Kress & Noakes, seed 004 Sec. 3.4 / Table 2).
+"""Axis friction: viscous + Coulomb + stiction with stick–slip ([kress] Kress & Noakes Sec. 3.4 / Table 2).
 
-004 reduces the driving force of its physical model (eq. 13) "by a nonlinear friction force" with a stiction
+[kress] reduces the driving force of its physical model (eq. 13) "by a nonlinear friction force" with a stiction
 (break-away) level F_s and a Coulomb (kinetic) level F_c; it does not print the friction law, so the standard
 stick–slip (Karnopp-type) model is used [reconstructed]:
 
@@ -38,7 +38,7 @@ ArrayLike = Union[float, np.ndarray]
 @dataclass(frozen=True)
 class FrictionParams:
     """Friction law parameters (units in the names' docstrings). Values may be numpy arrays of one batch shape
-    (scenario sweeps, e.g. 004 Table 2's rows in one run)."""
+    (scenario sweeps, e.g. [kress] Table 2's rows in one run)."""
 
     viscous: ArrayLike = 0.0  #: N·s/m, viscous coefficient c
     coulomb: ArrayLike = 0.0  #: N, kinetic (Coulomb) force F_c

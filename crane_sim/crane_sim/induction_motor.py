@@ -1,7 +1,7 @@
-"""Squirrel-cage induction motor: dq flux model (Al-Fares et al., seed 001, eqs 7–17) and a field-oriented
+"""Squirrel-cage induction motor: dq flux model ([alfares] Al-Fares et al., eqs 7–17) and a field-oriented
 speed drive, so an axis can follow a velocity command with a realistic electromechanical response.
 
-Model [reconstructed: 001 prints the state [ψsd ψsq ψrd ψrq] and F = α5/r [ψsd ψrq − ψrd ψsq] but its motor data
+Model [reconstructed: [alfares] prints the state [ψsd ψsq ψrd ψrq] and F = α5/r [ψsd ψrq − ψrd ψsq] but its motor data
 and α's are missing]. Per motor, in a dq frame rotating at ω_k (rad/s, electrical), rotor electrical speed
 ω_r = p·ω_m, amplitude-invariant Park transform (dq magnitudes are phase peak values):
 
@@ -11,7 +11,7 @@ and α's are missing]. Per motor, in a dq frame rotating at ω_k (rad/s, electri
 
     ψsd' = u_sd − α1 ψsd + α2 ψrd + ω_k ψsq          ψrd' = −α3 ψrd + α4 ψsd + (ω_k − ω_r) ψrq
     ψsq' = u_sq − α1 ψsq + α2 ψrq − ω_k ψsd          ψrq' = −α3 ψrq + α4 ψsq − (ω_k − ω_r) ψrd
-    T_e  = α5 (ψsq ψrd − ψsd ψrq)                    (positive = motoring for ω_r < ω_k; 001's bracket has the
+    T_e  = α5 (ψsq ψrd − ψsd ψrq)                    (positive = motoring for ω_r < ω_k; [alfares]'s bracket has the
                                                       opposite sign convention)
     axis force  F = count · T_e · gear_ratio / wheel_radius
 
@@ -24,7 +24,7 @@ mass ``moving_mass``) gives the axis force and i_sq* = T*/((3/2) p (L_m/L_r) ψ�
 with ψ̂_r from the rotor flux model; dq current PI loops (bandwidth ``current_bandwidth``) with decoupling
 feed-forward; voltage limited to ``voltage_margin``·U_peak (no field weakening above base speed). The speed set
 point ramps at ``max_acceleration``. The plant must add the motors' reflected inertia
-(:attr:`crane_description.InductionMotor.reflected_mass`) to the axis mass (001's I/r² terms).
+(:attr:`crane_description.InductionMotor.reflected_mass`) to the axis mass ([alfares]'s I/r² terms).
 """
 from __future__ import annotations
 
@@ -39,7 +39,7 @@ from .numeric_model import FORCE, AxisInput
 
 @dataclass(frozen=True)
 class MotorCoefficients:
-    """The 001 coefficients of one motor (see module docstring); all derived from the equivalent circuit."""
+    """The [alfares] coefficients of one motor (see module docstring); all derived from the equivalent circuit."""
 
     Ls: float  #: H, stator self inductance
     Lr: float  #: H, rotor self inductance

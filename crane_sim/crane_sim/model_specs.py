@@ -57,7 +57,7 @@ def swing_rotation(a, b) -> sp.Matrix:
 
 
 def planar() -> ModelSpec:
-    """Trolley + point-mass pendulum, fixed rope, force on the trolley, viscous trolley damping (000 eqs 1-2)."""
+    """Trolley + point-mass pendulum, fixed rope, force on the trolley, viscous trolley damping ([hoang2014] eqs 1-2)."""
     q, qd = _coords("trolley", "sway_x")
     m_t, m_p, l, c_x, g = p = _params("m_t m_p l c_x g")
     x, th = q
@@ -68,7 +68,7 @@ def planar() -> ModelSpec:
 
 
 def planar_hoist() -> ModelSpec:
-    """Planar crane with the rope length as a coordinate (002 eqs 4.8-4.10); hoist force = generalized force
+    """Planar crane with the rope length as a coordinate ([yusop2006] eqs 4.8-4.10); hoist force = generalized force
     along +rope length (pays out rope; holding the load needs about -m_p g)."""
     q, qd = _coords("trolley", "hoist", "sway_x")
     m_t, m_h, m_p, c_x, c_l, g = p = _params("m_t m_h m_p c_x c_l g")
@@ -83,8 +83,8 @@ def planar_hoist() -> ModelSpec:
 
 
 def gantry_3d(twist: bool = False) -> ModelSpec:
-    """Travel (bridge), trolley, hoist and two swing angles of a rigid payload (001 eqs 1-2 energies); with
-    ``twist`` an extra coordinate rotates the payload about the rope against the twist stiffness Q (001's Q phi)."""
+    """Travel (bridge), trolley, hoist and two swing angles of a rigid payload ([alfares] eqs 1-2 energies); with
+    ``twist`` an extra coordinate rotates the payload about the rope against the twist stiffness Q ([alfares]'s Q phi)."""
     names = ("trolley", "bridge", "hoist", "swing_x", "swing_y") + (("twist",) if twist else ())
     q, qd = _coords(*names)
     m_t, m_b, m_h, m_p, I_t, I_a, Q, c_x, c_y, c_l, g = p = _params("m_t m_b m_h m_p I_t I_a Q c_x c_y c_l g")
@@ -102,7 +102,7 @@ def gantry_3d(twist: bool = False) -> ModelSpec:
 
 
 def double_pendulum() -> ModelSpec:
-    """Hook (point mass on the rope) + load (point mass on the sling) in x and y, fixed rope (003 eqs 10-13)."""
+    """Hook (point mass on the rope) + load (point mass on the sling) in x and y, fixed rope ([imu2020] eqs 10-13)."""
     q, qd = _coords("trolley", "bridge", "swing_x", "swing_y", "load_swing_x", "load_swing_y")
     m_t, m_b, m_k, m_p, l, l2, c_x, c_y, b1, b2, g = p = _params("m_t m_b m_k m_p l l2 c_x c_y b1 b2 g")
     x, y, a1, b1_, a2, b2_ = q
@@ -112,7 +112,7 @@ def double_pendulum() -> ModelSpec:
               Body("trolley", m_t, sp.Matrix([x, y, 0])),
               Body("hook", m_k, hook_pos, swing_rotation(a1, b1_)),
               Body("payload", m_p, hook_pos + l2 * e2, swing_rotation(a2, b2_)))
-    # rope / sling angular velocities (of the direction vectors) w_i = e_i x e_i'; 003 (6): b1 on the rope's
+    # rope / sling angular velocities (of the direction vectors) w_i = e_i x e_i'; [imu2020] (6): b1 on the rope's
     # absolute rate, b2 on the sling's rate relative to the rope
     w1, w2 = e1.cross(time_derivative(e1, q, qd)), e2.cross(time_derivative(e2, q, qd))
     rel = w2 - w1

@@ -1,7 +1,7 @@
 """Numeric crane model: a derived :class:`~crane_sim.derivation.CompiledModel` plus parameter values.
 
 Each axis input is either a force (N, generalized force on the axis coordinate; for the hoist along +rope length)
-or a prescribed acceleration (m/s², kinematic input: 003's ideal velocity drive, the planners' profiles, an axis
+or a prescribed acceleration (m/s², kinematic input: [imu2020]'s ideal velocity drive, the planners' profiles, an axis
 held by stiction). Prescribed accelerations are realised by partitioning M q'' + h = tau into free (f) and
 prescribed (p) coordinates:
 
@@ -210,7 +210,7 @@ class CraneModel:
                 out[f"{prefix}sway_{ax}"] = np.arctan2(e[..., k], -e[..., 2])
                 out[f"{prefix}sway_{ax}_rate"] = (-e[..., 2] * ed[..., k] + e[..., k] * ed[..., 2]) / den
             if rope == "rope":
-                # 001's polar angle theta1 and azimuth theta2 (x_001 = our y, y_001 = our x, z_001 down)
+                # [alfares]'s polar angle theta1 and azimuth theta2 (x_001 = our y, y_001 = our x, z_001 down)
                 out["theta1"] = np.arccos(np.clip(-e[..., 2], -1.0, 1.0))
                 out["theta2"] = np.arctan2(e[..., 1], e[..., 0])
         out["twist"] = q[..., self.index("twist")] if "twist" in self.coordinate_names else np.zeros(q.shape[:-1])

@@ -49,8 +49,8 @@ class SimResult:
     load_sway_x_rate: np.ndarray
     load_sway_y: np.ndarray
     load_sway_y_rate: np.ndarray
-    theta1: np.ndarray  #: 001's polar sway angle of the rope (rad)
-    theta2: np.ndarray  #: 001's azimuth (rad; meaningless at zero sway)
+    theta1: np.ndarray  #: [alfares]'s polar sway angle of the rope (rad)
+    theta2: np.ndarray  #: [alfares]'s azimuth (rad; meaningless at zero sway)
     twist: np.ndarray
     trolley_acceleration: np.ndarray
     bridge_acceleration: np.ndarray

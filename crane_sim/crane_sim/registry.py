@@ -2,10 +2,10 @@
 
 | name | coordinates | paper |
 |---|---|---|
-| planar | trolley, sway_x | 000 eqs (1)-(2) |
-| planar_hoist | trolley, hoist, sway_x | 002 eqs 4.8-4.10 |
-| gantry_3d | trolley, bridge, hoist, swing_x, swing_y [, twist] | 001 eqs 1-2 (exact equations in notes) |
-| double_pendulum | trolley, bridge, swing_x, swing_y, load_swing_x, load_swing_y | 003 eqs 10-13 |
+| planar | trolley, sway_x | [hoang2014] eqs (1)-(2) |
+| planar_hoist | trolley, hoist, sway_x | [yusop2006] eqs 4.8-4.10 |
+| gantry_3d | trolley, bridge, hoist, swing_x, swing_y [, twist] | [alfares] eqs 1-2 (exact equations re-derived in the tests) |
+| double_pendulum | trolley, bridge, swing_x, swing_y, load_swing_x, load_swing_y | [imu2020] eqs 10-13 |
 
 Parameter values come from the :class:`crane_description.Crane` (documented per model in
 docs/methods.md, crane_sim plant models section); ``overrides`` replaces any by its symbol name (see :mod:`crane_sim.model_specs`).
@@ -34,7 +34,7 @@ def _visc(axis) -> float:
 
 def _mass(axis) -> float:
     """kg: the axis's own mass plus, for induction-motor drives, the motors' reflected rotor inertia
-    (001's I/r² terms in M_u, M_v, M_l)."""
+    ([alfares]'s I/r² terms in M_u, M_v, M_l)."""
     if axis is None:
         return 0.0
     motor = axis.drive.motor if axis.drive.kind == "induction_motor" else None
@@ -50,8 +50,8 @@ def make_model(crane: Union[str, Crane], model: str = "planar", *, rope_length: 
         models; default ``crane.rope.length``.
     twist: gantry_3d only — integrate the payload rotation about the rope against Q; default: when the crane has
         Q > 0 and an axial payload inertia.
-    rope_damping, sling_damping: double_pendulum joint damping b1, b2 (N m s/rad, 003's Rayleigh function (6)).
-    viscous: include the axes' viscous friction (Friction.viscous, 000's f11) as Rayleigh dissipation. Coulomb
+    rope_damping, sling_damping: double_pendulum joint damping b1, b2 (N m s/rad, [imu2020]'s Rayleigh function (6)).
+    viscous: include the axes' viscous friction (Friction.viscous, [hoang2014]'s f11) as Rayleigh dissipation. Coulomb
         friction and stiction are not part of the model (crane_sim.friction applies them as axis forces).
     """
     c = _crane(crane)

@@ -1,6 +1,6 @@
 """Paper numbers that belong to the plant, recomputed (rows for ``reproduce``).
 
-001 (Al-Fares et al.): uncontrolled 30 s transportation plan of the 45 t gantry (gantry 0.3 m/s², trolley
+[alfares] (Al-Fares et al.): uncontrolled 30 s transportation plan of the 45 t gantry (gantry 0.3 m/s², trolley
 0.15 m/s² for 10 s, 10 s constant speed, 10 s deceleration; l = 20 m, no hoisting), run as prescribed axis
 accelerations through ``gantry_3d``. The paper says "θ1 reaches 0.035 radians", "oscillation about 0.7" and
 "the container vibrates with an amplitude of 70 cm". A kinematic step of acceleration makes θ1 oscillate
@@ -9,7 +9,7 @@ oscillation amplitude (half peak-to-peak) of θ1 in the acceleration phase, and 
 frequency is measured from the zero crossings of the free swing after the plan (the paper prints "0.7 Hz";
 sqrt(g/l) = 0.700 rad/s, so the notes read rad/s).
 
-000 (Hoang et al.) Table 1: maximum swing of each printed acceleration staircase on the nonlinear model
+[hoang2014] (Hoang et al.) Table 1: maximum swing of each printed acceleration staircase on the nonlinear model
 (eq. 3, the planar model with the trolley acceleration prescribed), the full move (accelerate, cruise τ_c,
 mirrored deceleration) with the printed amplitudes a_i and switching times τ_i, l = 1.2 m, v_max = 0.5 m/s,
 p_d = 4 m.
@@ -25,15 +25,15 @@ from crane_description.reproduce import PRINTED, Row
 from .offline import run_acceleration_profile
 
 
-def plan_001(t: np.ndarray, a: float) -> np.ndarray:
-    """001's plan for one axis: +a for 10 s, 0 for 10 s, -a for 10 s (m/s²)."""
+def plan_alfares(t: np.ndarray, a: float) -> np.ndarray:
+    """[alfares]'s plan for one axis: +a for 10 s, 0 for 10 s, -a for 10 s (m/s²)."""
     return np.where(t < 10.0, a, np.where(t < 20.0, 0.0, np.where(t < 30.0, -a, 0.0)))
 
 
-def uncontrolled_001(physics_dt: float = 1e-3, extra_time: float = 0.0):
+def uncontrolled_alfares(physics_dt: float = 1e-3, extra_time: float = 0.0):
     t = np.arange(0.0, 30.0 + 1e-9, 0.01)
-    return run_acceleration_profile("container_gantry_45t", t, {"bridge": plan_001(t, 0.3),
-                                    "trolley": plan_001(t, 0.15)}, model="gantry_3d", interpolation="zoh",
+    return run_acceleration_profile("container_gantry_45t", t, {"bridge": plan_alfares(t, 0.3),
+                                    "trolley": plan_alfares(t, 0.15)}, model="gantry_3d", interpolation="zoh",
                                     physics_dt=physics_dt, extra_time=extra_time)
 
 
@@ -46,8 +46,8 @@ def crossing_frequency(t: np.ndarray, x: np.ndarray) -> float:
     return math.pi / float(np.mean(np.diff(tc)))
 
 
-def rows_001() -> list[Row]:
-    r = uncontrolled_001(extra_time=30.0)
+def rows_alfares() -> list[Row]:
+    r = uncontrolled_alfares(extra_time=30.0)
     acc = r.t < 10.0
     th = r.theta1[acc]
     amp = 0.5 * (th.max() - th.min())
@@ -64,8 +64,8 @@ def rows_001() -> list[Row]:
                 "m", 0.15 * 0.70, PRINTED, paper=0.70, why=why)]
 
 
-#: 000 Table 1 as printed: (case, amplitudes a_i [m/s²], switching times τ_i [s], θmax [deg])
-TABLE1_000 = (
+#: [hoang2014] Table 1 as printed: (case, amplitudes a_i [m/s²], switching times τ_i [s], θmax [deg])
+TABLE1_HOANG2014 = (
     ("N=1,k=1", (0.2275, -0.2275), (0.0, 2.1975), 2.654),
     ("N=1,k=2", (0.1138, -0.1138), (0.0, 4.3951), 1.325),
     ("N=3 ZV", (0.1138, 0.1138, -0.1138, -0.1138), (0.0, 1.0988, 2.1975, 3.2963), 1.333),
@@ -78,7 +78,7 @@ TABLE1_000 = (
 
 
 def staircase_move(a, tau, p_d: float = 4.0, v_max: float = 0.5, dt: float = 1e-3):
-    """000 eqs (14), (28): accelerate with the staircase, cruise τ_c, decelerate with the mirror x''(T_f - t)."""
+    """[hoang2014] eqs (14), (28): accelerate with the staircase, cruise τ_c, decelerate with the mirror x''(T_f - t)."""
     a, tau = np.asarray(a, float), np.asarray(tau, float)
     tn = float(tau[-1])
     x_tn = float(np.sum(a * (tn - tau) ** 2) / 2.0)
@@ -90,9 +90,9 @@ def staircase_move(a, tau, p_d: float = 4.0, v_max: float = 0.5, dt: float = 1e-
     return t, acc, tf
 
 
-def rows_000() -> list[Row]:
+def rows_hoang2014() -> list[Row]:
     rows = []
-    for case, a, tau, paper in TABLE1_000:
+    for case, a, tau, paper in TABLE1_HOANG2014:
         t, acc, _ = staircase_move(a, tau)
         r = run_acceleration_profile("hoang_lab", t, acc, model="planar", interpolation="zoh")
         rows.append(Row("[hoang2014] Table 1", f"{case}: max swing, nonlinear model",

@@ -11,12 +11,12 @@ from typing import Callable
 
 from crane_description.reproduce import Row, reproduce_main
 
-from . import repro_004, repro_plant
+from . import repro_kress, repro_plant
 
 ROW_PRODUCERS: list[Callable[[], list[Row]]] = [
-    repro_plant.rows_001,  # [alfares] uncontrolled transportation plan
-    repro_plant.rows_000,  # [hoang2014] Table 1 max swing on the nonlinear model
-    repro_004.reproduce_rows,  # [kress] Table 2, length-factor curve, steady-state angle
+    repro_plant.rows_alfares,  # [alfares] uncontrolled transportation plan
+    repro_plant.rows_hoang2014,  # [hoang2014] Table 1 max swing on the nonlinear model
+    repro_kress.reproduce_rows,  # [kress] Table 2, length-factor curve, steady-state angle
 ]
 
 

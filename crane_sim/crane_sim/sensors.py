@@ -1,6 +1,6 @@
 """Sensor models: the hook IMU (accelerometer + gyro) and the joint encoders.
 
-Hook IMU (003: IMU on the hook; its note says the accelerometer sees the full specific force, not gravity alone).
+Hook IMU ([imu2020]: IMU on the hook; its note says the accelerometer sees the full specific force, not gravity alone).
 From the plant's :class:`crane_sim.kinematics.HookKinematics` of the hook point, the IMU at ``offset`` r (hook
 frame, m) measures
 

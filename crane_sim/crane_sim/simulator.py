@@ -6,8 +6,8 @@ Commands (crane_msgs/AxisCommand modes), per axis:
 - ``force`` [N]: applied directly to the axis, clipped to ±max_force (the plant's force input);
 - ``acceleration`` [m/s²]: prescribed axis acceleration (kinematic input), clipped to ±max_acceleration;
 - ``velocity`` [m/s]: through the axis's drive model from crane_description (``drive.kind``: ``velocity`` →
-  lag + acceleration limit + N:1 speed quantizer (003, 004); ``induction_motor`` → flux model with speed control
-  (001); ``force`` → the ideal velocity drive with the axis's acceleration limit).
+  lag + acceleration limit + N:1 speed quantizer ([imu2020], [kress]); ``induction_motor`` → flux model with speed control
+  ([alfares]); ``force`` → the ideal velocity drive with the axis's acceleration limit).
 
 Axes without a command keep their last one (initially: zero velocity for travel axes, a braked hoist).
 """
@@ -54,7 +54,7 @@ class SimConfig:
     imu_dropout: tuple[tuple[float, float], ...] = ()  #: s, windows without IMU samples
     imu_nan_burst: tuple[tuple[float, float], ...] = ()  #: s, windows whose IMU samples are NaN
     encoder_freeze: tuple[float, float] | None = None  #: s, (start, end) during which encoders repeat a value
-    quantizer_mode: str = "round"  #: 004 speed quantizer of velocity drives: round | floor
+    quantizer_mode: str = "round"  #: [kress] speed quantizer of velocity drives: round | floor
     wind_force: tuple[float, float, float] = (0.0, 0.0, 0.0)  #: N, steady world-frame wind force on the payload
     wind_turbulence_std: float = 0.0  #: N, std of the Gauss–Markov turbulence force per axis
     wind_correlation_time: float = 5.0  #: s, turbulence correlation time

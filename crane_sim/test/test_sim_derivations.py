@@ -16,9 +16,9 @@ def close(a, b, tol=TOL):
     assert np.allclose(a, b, rtol=tol, atol=tol * max(1.0, float(np.abs(b).max()))), (a, b)
 
 
-# ---------------------------------------------------------------- 000 eqs (1)-(2), (3)
+# ---------------------------------------------------------------- [hoang2014] eqs (1)-(2), (3)
 @pytest.mark.parametrize("seed", range(5))
-def test_planar_matches_000_eqs_1_2(seed):
+def test_planar_matches_hoang2014_eqs_1_2(seed):
     rng = np.random.default_rng(seed)
     m = make_model("hoang_lab", "planar")
     mt, mp, l, f11, g = (m.params[k] for k in ("m_t", "m_p", "l", "c_x", "g"))
@@ -34,9 +34,9 @@ def test_planar_matches_000_eqs_1_2(seed):
     close(sol.axis_forces["trolley"], (mt + mp) * u / 10 + mp * l * c * thdd - mp * l * thd ** 2 * s + f11 * xd)
 
 
-# ---------------------------------------------------------------- 002 eqs 4.8-4.10
+# ---------------------------------------------------------------- [yusop2006] eqs 4.8-4.10
 @pytest.mark.parametrize("seed", range(5))
-def test_planar_hoist_matches_002(seed):
+def test_planar_hoist_matches_yusop2006(seed):
     rng = np.random.default_rng(100 + seed)
     m = make_model("yusop_lab", "planar_hoist")
     M, mm, g = m.params["m_t"], m.params["m_p"], m.params["g"]
@@ -52,7 +52,7 @@ def test_planar_hoist_matches_002(seed):
     close(qdd, np.linalg.solve(A, b))
 
 
-# ---------------------------------------------------------------- 001 exact equations (notes)
+# ---------------------------------------------------------------- [alfares] exact equations (notes)
 def _e001(th1, th2, d1, d2, dd1=0.0, dd2=0.0):
     """Rope unit vector in our frame, e = (s1 c2, s1 s2, -c1) (x_001 = our y, y_001 = our x, z_001 down)."""
     s1, c1, s2, c2 = math.sin(th1), math.cos(th1), math.sin(th2), math.cos(th2)
@@ -64,8 +64,8 @@ def _e001(th1, th2, d1, d2, dd1=0.0, dd2=0.0):
     return e, ed, edd
 
 
-def _accel_001(p, l, ld, th1, th2, d1, d2, Fr, Ft, Fh):
-    """Solve the notes' exact 001 Lagrange equations for (u'', v'', l'', θ1'', θ2'') (Q = 0, Ia = 0 here)."""
+def _accel_alfares(p, l, ld, th1, th2, d1, d2, Fr, Ft, Fh):
+    """Solve the notes' exact [alfares] Lagrange equations for (u'', v'', l'', θ1'', θ2'') (Q = 0, Ia = 0 here)."""
     M, Mu, Mv, Ml, It, Ia, g = p
     s1, c1, s2, c2 = math.sin(th1), math.cos(th1), math.sin(th2), math.cos(th2)
     J = M * l * l + It - Ia
@@ -86,17 +86,17 @@ def _accel_001(p, l, ld, th1, th2, d1, d2, Fr, Ft, Fh):
 
 
 @pytest.mark.parametrize("seed", range(6))
-def test_gantry_3d_matches_001_exact_equations(seed):
+def test_gantry_3d_matches_alfares_exact_equations(seed):
     rng = np.random.default_rng(200 + seed)
     m = make_model("container_gantry_45t", "gantry_3d", twist=False, overrides={"I_a": 0.0})
     P = m.params
     M, g = P["m_p"], P["g"]
-    p001 = (M, M + P["m_b"] + P["m_t"], M + P["m_t"], M + P["m_h"], P["I_t"], 0.0, g)
+    p_alfares = (M, M + P["m_b"] + P["m_t"], M + P["m_t"], M + P["m_h"], P["I_t"], 0.0, g)
     th1, th2 = rng.uniform(0.1, 1.0), rng.uniform(-math.pi, math.pi)
     d1, d2, ld = rng.uniform(-0.3, 0.3, 3)
     l = rng.uniform(5, 30)
     Fr, Ft, Fh = rng.uniform(-3e5, 3e5), rng.uniform(-5e4, 5e4), M * g * rng.uniform(0.8, 1.2)
-    u_dd, v_dd, l_dd, dd1, dd2 = _accel_001(p001, l, ld, th1, th2, d1, d2, Fr, Ft, Fh)
+    u_dd, v_dd, l_dd, dd1, dd2 = _accel_alfares(p_alfares, l, ld, th1, th2, d1, d2, Fr, Ft, Fh)
     e, ed, edd = _e001(th1, th2, d1, d2, dd1, dd2)
     # our coordinates: e = (sin a, cos a sin b, -cos a cos b)
     a, b = math.asin(e[0]), math.atan2(e[1], -e[2])
@@ -113,13 +113,13 @@ def test_gantry_3d_matches_001_exact_equations(seed):
     close([st["theta1"], math.cos(st["theta2"] - th2)], [th1, 1.0])
 
 
-# ---------------------------------------------------------------- 003 eqs (10)-(13)
+# ---------------------------------------------------------------- [imu2020] eqs (10)-(13)
 def _p003(m1, m2, l1, l2, b1, b2):
     N0 = m2 * l1 * l2  # a1 = a2 = 1, J1 = J2 = 0 (point masses)
     return ((m1 * l1 ** 2 + m2 * l1 ** 2) / N0, (m1 * l1 + m2 * l1) / N0, b1 / N0, b2 / N0, m2 * l2 ** 2 / N0, 1 / l1)
 
 
-def _accel_003(p, g, th1, th2, d1, d2, u):
+def _accel_imu2020(p, g, th1, th2, d1, d2, u):
     p1, p2, p3, p4, p5, p6 = p
     A = np.array([[p1, math.cos(th1 - th2)], [math.cos(th2 - th1), p5]])
     b = np.array([-p2 * (-g * math.sin(th1) + u * math.cos(th1)) - p3 * d1 - p4 * (d1 - d2) - d2 ** 2 * math.sin(th1 - th2),
@@ -129,7 +129,7 @@ def _accel_003(p, g, th1, th2, d1, d2, u):
 
 @pytest.mark.parametrize("plane", ["x", "y"])
 @pytest.mark.parametrize("seed", range(4))
-def test_double_pendulum_matches_003_eqs_10_12(seed, plane):
+def test_double_pendulum_matches_imu2020_eqs_10_12(seed, plane):
     rng = np.random.default_rng(300 + seed)
     b1, b2 = 40.0, 15.0
     m = make_model("industrial_overhead_5t", "double_pendulum", rope_damping=b1, sling_damping=b2)
@@ -137,8 +137,8 @@ def test_double_pendulum_matches_003_eqs_10_12(seed, plane):
     p = _p003(P["m_k"], P["m_p"], P["l"], P["l2"], b1, b2)
     f1, f2, fd1, fd2 = rng.uniform(-1, 1, 4) * [0.8, 0.8, 1.5, 1.5]
     u = rng.uniform(-1, 1)
-    # 003 angles from the upward vertical: θ = π - φ (φ our planar angle, positive toward +x / +y)
-    th = _accel_003(p, P["g"], math.pi - f1, math.pi - f2, -fd1, -fd2, u)
+    # [imu2020] angles from the upward vertical: θ = π - φ (φ our planar angle, positive toward +x / +y)
+    th = _accel_imu2020(p, P["g"], math.pi - f1, math.pi - f2, -fd1, -fd2, u)
     q, qd = np.zeros(6), np.zeros(6)
     ia, ib = (2, 4) if plane == "x" else (3, 5)
     q[[ia, ib]], qd[[ia, ib]] = [f1, f2], [fd1, fd2]

@@ -40,7 +40,7 @@ def test_quantizer_levels_round_and_floor():
 
 
 def test_velocity_drive_first_order_lag():
-    """003 ideal drive + lag τ: v(t) = v_cmd (1 − e^{−t/τ}) regardless of the swinging load."""
+    """[imu2020] ideal drive + lag τ: v(t) = v_cmd (1 − e^{−t/τ}) regardless of the swinging load."""
     model = make_model("industrial_overhead_5t", "planar")
     tau = 0.3
     t, v, inputs = drive_trolley(model, VelocityDrive(tau), lambda t: 0.4, 1.5)
@@ -90,7 +90,7 @@ MOTOR = load("container_gantry_45t").trolley.drive.motor
 
 @pytest.mark.parametrize("slip", [0.005, 0.0167, 0.05, 0.2, -0.02])
 def test_steady_state_torque_matches_equivalent_circuit(slip):
-    """dq flux model (001 eqs 7–17) at fixed speed and rated V/f settles to the T-circuit torque."""
+    """dq flux model ([alfares] eqs 7–17) at fixed speed and rated V/f settles to the T-circuit torque."""
     c = MotorCoefficients.from_motor(MOTOR)
     u, we = rated_phase_peak(MOTOR), 2 * math.pi * MOTOR.rated_frequency
     psi = (0.0, 0.0, 0.0, 0.0)

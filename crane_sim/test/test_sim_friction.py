@@ -37,7 +37,7 @@ def zero_crossing_period(t, x):
 
 def test_stuck_trolley_makes_a_fixed_pivot_pendulum():
     """Held by stiction (m g θ ≈ 10 N < 50 N), the load swings at sqrt(g/L) = 1 rad/s; free (no friction) at
-    sqrt(g/L (1 + m/M)) = 1.005 rad/s (004 eq. 20)."""
+    sqrt(g/L (1 + m/M)) = 1.005 rad/s ([kress] eq. 20)."""
     model = make_model("ornl_overhead", "planar")
     q0 = [0.0, 0.1]
     t, q, _, stuck = run(model, StickSlipFriction(FrictionParams(0.0, 40.0, 50.0)), lambda t: 0.0, 14.0, q0=q0)

@@ -16,8 +16,8 @@ from crane_sim.offline import run_acceleration_profile, run_commands
 from crane_sim.plant import Plant, make_plant
 
 
-def test_000_N1_profile_swing_and_residual_on_nonlinear_model():
-    # 000 Table 1, N=1 k=1: a0 = vmax ωn/2π for one period; θmax 2.654°, zero residual (linear theory)
+def test_hoang2014_N1_profile_swing_and_residual_on_nonlinear_model():
+    # [hoang2014] Table 1, N=1 k=1: a0 = vmax ωn/2π for one period; θmax 2.654°, zero residual (linear theory)
     T = 2 * math.pi / math.sqrt(9.81 / 1.2)
     t = np.arange(0.0, 10.0, 1e-3)
     a = np.where(t < T, 0.5 / T, 0.0)
@@ -31,7 +31,7 @@ def test_000_N1_profile_swing_and_residual_on_nonlinear_model():
 
 
 def test_holding_force_of_a_prescribed_acceleration():
-    # at the first instant the rope transmits no inertial force (000 eqs 1, 3: θ'' = -x''/l): F = m_t x''
+    # at the first instant the rope transmits no inertial force ([hoang2014] eqs 1, 3: θ'' = -x''/l): F = m_t x''
     t = np.arange(0, 1.0, 0.01)
     r = run_acceleration_profile("hoang_lab", t, np.full(t.size, 0.3))
     assert math.isclose(float(r.axis_forces["trolley"][0]), 2.0 * 0.3, rel_tol=1e-12)
@@ -110,8 +110,8 @@ def test_plant_stiction_holds_then_breaks_away():
     assert p.crane_state()["trolley_velocity"] > 0.0
 
 
-def test_001_uncontrolled_plan_reproduces_paper_within_15_percent():
-    rows = repro_plant.rows_001()
+def test_alfares_uncontrolled_plan_reproduces_paper_within_15_percent():
+    rows = repro_plant.rows_alfares()
     assert len(rows) == 3
     for row in rows:
         assert abs(row.ours - row.paper) <= 0.15 * row.paper, row
@@ -120,7 +120,7 @@ def test_001_uncontrolled_plan_reproduces_paper_within_15_percent():
 def test_reproduce_rows_and_exit_status(capsys, monkeypatch):
     """[hoang2014] Table 1 rows are printed numbers and all within tolerance; the executable's exit status is 0
     when every row is ok and 1 as soon as one misses (a MISS must not pass silently)."""
-    rows = repro_plant.rows_000()
+    rows = repro_plant.rows_hoang2014()
     assert len(rows) == 6 and all(r.provenance == PRINTED and r.ok for r in rows), rows
     miss = Row("[test]", "a deliberately wrong value", 2.0, "m", 0.1, DERIVED, expected=1.0, why="test")
     monkeypatch.setattr(reproduce, "ROW_PRODUCERS", [lambda: rows])

@@ -29,7 +29,7 @@ def test_planar_linearization_is_002_state_space():
     A002 = np.array([[0, 0, 1, 0], [0, 0, 0, 1], [0, mm * g / M, 0, 0], [0, -(M + mm) * g / (M * l), 0, 0]])
     B002 = np.array([0, 0, 1 / M, -1 / (M * l)])
     assert np.allclose(A, A002, atol=1e-6) and np.allclose(B, B002, atol=1e-7)
-    assert math.isclose(math.sqrt((M + mm) * g / (M * l)), 7.609, abs_tol=2e-3)  # 002's ω_c
+    assert math.isclose(math.sqrt((M + mm) * g / (M * l)), 7.609, abs_tol=2e-3)  # [yusop2006]'s ω_c
 
 
 def test_double_pendulum_linearization_is_003_rows_4_5_and_b():

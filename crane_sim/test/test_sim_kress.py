@@ -6,7 +6,7 @@ import pytest
 
 from crane_description.reproduce import PRINTED, RECONSTRUCTED
 
-from crane_sim import repro_004 as r4
+from crane_sim import repro_kress as r4
 
 
 @pytest.fixture(scope="module")
@@ -46,7 +46,7 @@ def test_table2_linear_in_coulomb_force(rows):
 
 
 def test_stiction_ratio_has_little_effect(rows):
-    """004 conclusion 1: at equal Coulomb force the stiction/Coulomb ratio changes the residual by <= 0.002 rad."""
+    """[kress] conclusion 1: at equal Coulomb force the stiction/Coulomb ratio changes the residual by <= 0.002 rad."""
     by_fc: dict[float, list[float]] = {}
     for r, x in zip(r4.TABLE2, _table2(rows)):
         by_fc.setdefault(r[2], []).append(x.ours)
@@ -88,7 +88,7 @@ def test_tuned_notch_removes_residual_unfiltered_step_does_not():
 
 
 def test_speed_discretization_needs_10_to_1():
-    """004 Sec. 3.2: discretizations below 10:1 greatly increase the residual (round quantizer)."""
+    """[kress] Sec. 3.2: discretizations below 10:1 greatly increase the residual (round quantizer)."""
     steps = np.array([2, 3, 4, 5, 10, 20, 50])
     res = r4.normalized_residual(speed_steps=steps)
     coarse, fine = res[:4], res[4:]

@@ -1,10 +1,10 @@
-"""Reproduction of Kress & Noakes (seed 004): Table 2 (stiction/Coulomb friction), the length-factor residual
+"""Reproduction of Kress & Noakes [kress]: Table 2 (stiction/Coulomb friction), the length-factor residual
 curve (Fig. 3) and the steady-state angle, on this project's planar plant (crane_sim.registry "planar", the
 trolley–pendulum of 000/004 eq. 13 without the small-angle simplification) with crane_description "ornl_overhead"
 (M = 1000 kg, m = 10 kg, L = 10 m, g = 10 m/s²).
 
-Set-up [reconstructed, notes 001-004]: the command is a force step F0 = (M+m)·g·0.1 (the force that gives the
-printed ≈ 0.1 rad steady-state angle) through the notch prefilter of 004 eq. (17),
+Set-up [reconstructed]: the command is a force step F0 = (M+m)·g·0.1 (the force that gives the
+printed ≈ 0.1 rad steady-state angle) through the notch prefilter of [kress] eq. (17),
 N(s) = (s² + ωn²)/(s² + 2ζωn s + ωn²), ζ = 0.5, tuned to ωn² = (g/L)(1 + m/M) (eq. 20), discretized exactly (ZOH)
 at the physics step with scipy.signal (the plant-side force command; crane_planner's notch filters the velocity
 reference with a prewarped bilinear biquad instead; the analytic R(LF) is shared, crane_description.physics);
@@ -17,7 +17,7 @@ filtered command leaves no residual while the Coulomb force acts as an unfiltere
 trolley breaks away (at t = 0: N's high-frequency gain is 1, so F0 > F_s breaks it away at once) — stiction only
 decides *when* it breaks away.
 
-Length factor / speed discretization (004 Sec. 3.2–3.3): the same force command on a rope LF·L (notch still
+Length factor / speed discretization ([kress] Sec. 3.2–3.3): the same force command on a rope LF·L (notch still
 tuned to L), or with the notch output quantized N:1 (:class:`crane_sim.drives.SpeedQuantizer`, full scale F0);
 normalized residual = residual amplitude (half peak-to-peak) / θ_ss.
 """
@@ -39,8 +39,8 @@ from .registry import make_model
 from .stepper import physics_step
 
 CRANE = "ornl_overhead"
-ZETA = 0.5  #: 004 eq. (18) damping ratio
-#: 004 Table 2: (stiction/Coulomb ratio, stiction N, Coulomb N, residual rad)
+ZETA = 0.5  #: [kress] eq. (18) damping ratio
+#: [kress] Table 2: (stiction/Coulomb ratio, stiction N, Coulomb N, residual rad)
 TABLE2: tuple[tuple[str, float, float, float], ...] = (
     ("2/1", 50, 25, .005), ("2/1", 100, 50, .010), ("2/1", 200, 100, .020), ("2/1", 300, 150, .031),
     ("2/1", 400, 200, .042),
@@ -53,7 +53,7 @@ LENGTH_FACTORS = (0.5, 0.8, 0.9, 1.1, 1.2, 1.5, 2.0, 3.5)
 
 
 def notch_filter(wn: float, zeta: float, dt: float) -> tuple[np.ndarray, np.ndarray]:
-    """(b, a) of 004 eq. (17) discretized by ZOH at ``dt`` (exact for piecewise-constant commands)."""
+    """(b, a) of [kress] eq. (17) discretized by ZOH at ``dt`` (exact for piecewise-constant commands)."""
     b, a, _ = signal.cont2discrete(([1.0, 0.0, wn * wn], [1.0, 2.0 * zeta * wn, wn * wn]), dt, method="zoh")
     return np.ravel(b), np.ravel(a)
 
@@ -62,7 +62,7 @@ def simulate(coulomb: Sequence[float] | float = 0.0, stiction: Sequence[float] |
              length_factor: Sequence[float] | float = 1.0, speed_steps: Sequence[int] | int = 0,
              quantizer_mode: str = "round", step_angle: float = 0.1, prefilter: bool = True,
              t_end: float = 45.0, dt: float = 1e-2, crane: str = CRANE) -> tuple[np.ndarray, np.ndarray, float]:
-    """Batched 004 run (broadcast over coulomb, stiction, length_factor, speed_steps): returns
+    """Batched [kress] run (broadcast over coulomb, stiction, length_factor, speed_steps): returns
     (t (K,), sway (K, B), θ_ss). The force step is F0 = (M+m) g ``step_angle`` (θ_ss = step_angle);
     speed_steps N > 0 quantizes the notch output N:1 of full scale F0 (0 = continuous); ``prefilter=False``
     applies the raw step (no notch).
@@ -108,7 +108,7 @@ def peak_to_peak(t: np.ndarray, sway: np.ndarray, window: tuple[float, float]) -
 
 
 def table2(window: tuple[float, float] = (25.0, 45.0), **kwargs) -> list[dict]:
-    """Residual p2p (rad) for every row of 004 Table 2, one batched run."""
+    """Residual p2p (rad) for every row of [kress] Table 2, one batched run."""
     st = [r[1] for r in TABLE2]
     co = [r[2] for r in TABLE2]
     t, sway, _ = simulate(co, st, t_end=window[1], **kwargs)
@@ -118,7 +118,7 @@ def table2(window: tuple[float, float] = (25.0, 45.0), **kwargs) -> list[dict]:
 
 def normalized_residual(window: tuple[float, float] = (25.0, 45.0), step_angle: float = 0.01,
                         **kwargs) -> np.ndarray:
-    """Half peak-to-peak sway over ``window`` divided by θ_ss (004 Figs. 2–3 normalization). 004 runs these
+    """Half peak-to-peak sway over ``window`` divided by θ_ss ([kress] Figs. 2–3 normalization). [kress] runs these
     studies on its linear normalized model (eq. 19), so the default step is small (θ_ss = 0.01 rad): at 0.1 rad
     the pendulum's amplitude-dependent frequency detunes the notch by ~0.3 % (normalized residual 0.006)."""
     t, sway, theta_ss = simulate(t_end=window[1], step_angle=step_angle, **kwargs)
@@ -126,7 +126,7 @@ def normalized_residual(window: tuple[float, float] = (25.0, 45.0), step_angle: 
 
 
 def steady_state_angle(window: tuple[float, float] = (25.0, 45.0)) -> float:
-    """rad: |mean sway| at steady state without friction (004: "approximately 0.1 rad")."""
+    """rad: |mean sway| at steady state without friction ([kress]: "approximately 0.1 rad")."""
     t, sway, _ = simulate(t_end=window[1])
     sel = (t >= window[0]) & (t <= window[1])
     return float(abs(sway[sel].mean()))
