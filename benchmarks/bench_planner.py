@@ -3,9 +3,12 @@ jerk-limited time-optimal trajectory generator, PyPI) side by side: computation 
 sway each leaves on the linear pendulum at the design rope length. Prints figures; never fails on timing.
 
 Targets (docs/methods.md, crane_planner inverse dynamics/time-optimal section): closed-form methods <= 1 ms, time_optimal <= 250 ms for a
-30 s move.
+30 s move. Second part (issue 11): the compute time of multi-mode plans (hook block + load), of the nonlinear
+prediction and of the nonlinear refinement (target <= 50 ms for a 30 s move), and the move-time penalty over the
+rigid-body minimum in periods T for every method at the design rope and robust over ±25 % rope (the table of
+``plan --compare``; goal <= 0.6 T robust at <= 1 % residual).
 
-    ./crane shell -c "python benchmarks/bench_planner.py [--repeats N]"
+    ./crane shell -c "python benchmarks/bench_planner.py [--repeats N] [--part 1|2]"
 """
 from __future__ import annotations
 
@@ -83,7 +86,12 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=50, help="calls per closed-form method (default 50)")
     ap.add_argument("--slow-repeats", type=int, default=10, help="calls for time_optimal/auto (default 10)")
+    ap.add_argument("--part", type=int, choices=(1, 2), default=None, help="run only part 1 or part 2")
     args = ap.parse_args()
+    if args.part != 1:
+        part2(args.slow_repeats)
+    if args.part == 2:
+        return
     for label, crane_name, distance, v_max, a_max in SCENARIOS:
         crane = load(crane_name)
         req = PlanRequest.move(distance, v_max=v_max, a_max=a_max)
@@ -96,7 +104,7 @@ def main() -> None:
               f"{'resid°':>9s}")
         rigid = None
         for name in METHODS:
-            r = req.with_changes(method=name)
+            r = req.with_changes(method=name, predict_nonlinear=False)
             if name == "auto":  # auto needs the uncertainty band: rope length ±20 %, residual tolerance 0.05°
                 lo, hi = 0.8 * crane.rope.length, 1.2 * crane.rope.length
                 r = r.with_changes(rope_length_band=(max(lo, crane.rope.min_length), min(hi, crane.rope.max_length)),
@@ -118,6 +126,30 @@ def main() -> None:
             name, p50, p99, dur, mx, res = row
             print(f"{name:28s} {p50:10.4f} {p99:10.4f} {dur:8.3f} {dur / rigid:7.3f} {math.degrees(mx):9.3f} "
                   f"{math.degrees(res):9.4f}")
+
+
+def part2(repeats: int) -> None:
+    from crane_planner.compare import compare, format_rows  # noqa: PLC0415
+
+    print("== compute time (p50 of", repeats, "calls)")
+    cases = [("industrial_overhead_5t 4 m multi-mode", "industrial_overhead_5t", 4.0, None),
+             ("ornl_overhead 29 m (~30 s move)", "ornl_overhead", 29.0, None)]
+    for label, crane_name, distance, rope in cases:
+        crane = load(crane_name)
+        for method in ("zvd", "time_optimal"):
+            req = PlanRequest.move(distance, method=method, rope_length=rope, predict_nonlinear=False)
+            lin, p = time_call(lambda: plan(req, crane), repeats)
+            nl, _ = time_call(lambda: plan(req.with_changes(predict_nonlinear=True), crane), repeats)
+            ref, q = time_call(lambda: plan(req.with_changes(refine_nonlinear=True), crane), max(1, repeats // 3))
+            rep = q.parameters["nonlinear_refinement"]
+            print(f"{label:40s} {method:13s} plan {percentiles(lin)[0]:8.1f} ms, with nonlinear prediction "
+                  f"{percentiles(nl)[0]:8.1f} ms, refined {percentiles(ref)[0]:8.1f} ms (s = {rep['scale']:.5f}, "
+                  f"{rep['evaluations']} candidates), move {p.duration:.3f} s")
+    for label, crane_name, distance, rope in (("hoang_lab 4 m", "hoang_lab", 4.0, None),
+                                              ("ornl_overhead 11.5 m, 7.3 m rope", "ornl_overhead", 11.5, 7.3),
+                                              ("industrial_overhead_5t 4 m", "industrial_overhead_5t", 4.0, None)):
+        print(f"\n== {label}: every method, robustness over ±25 % rope")
+        print(format_rows(compare(PlanRequest.move(distance, rope_length=rope), load(crane_name), 0.25)))
 
 
 if __name__ == "__main__":

@@ -73,9 +73,9 @@ def plan(request: PlanRequest, crane: Crane) -> Plan:
             raise PlanningError(f"refine_nonlinear: {skip}")
         refined, report = nonlinear.refine(replan, crane, p, request.sway_tolerance,
                                            rope_length=design_rope_length(request, crane))
-        note = (f"refined on the nonlinear model: frequency scale {report['scale']:.5f}, residual "
-                f"{math.degrees(report.get('nominal_residual', 0.0)):.4g}° -> "
-                f"{math.degrees(report.get('refined_residual', 0.0)):.4g}°"
+        note = (f"refined on the nonlinear model: frequency scale {report['scale']:.5f}, residual amplitude "
+                f"{math.degrees(report.get('nominal_amplitude', 0.0)):.4g}° -> "
+                f"{math.degrees(report.get('refined_amplitude', 0.0)):.4g}°"
                 if "skipped" not in report else "nonlinear residual already within the tolerance")
         return replace(refined, parameters=dict(refined.parameters, nonlinear_refinement=report),
                        messages=refined.messages + (note,))

@@ -8,9 +8,10 @@ rope length) after the move; sway is the magnitude over x and y.
 
 Refinement (``refine_nonlinear``): the large-amplitude pendulum swings slower than sqrt(g/l) (ω(θ0) ≈
 ω(1 − θ0²/16)), so a plan designed on the linear model leaves a residual that grows with the peak sway. The
-plan is re-designed for the frequencies s·ω_i with one scale s, chosen on the nonlinear model: a batch of
-candidate s is simulated at once, the residual's V-shaped minimum is located by a line fit on each side, and
-the best of the candidates and the fitted minimum is kept (only when it beats s = 1).
+plan is re-designed for the frequencies s·ω_i with one scale s, chosen on the nonlinear model: batches of
+candidate s are simulated at once to the end of the move (residual amplitude from the final state), the
+V-shaped minimum is located by a line fit on each side, and the best candidate (s = 1 included) is kept and
+simulated in full.
 """
 from __future__ import annotations
 
@@ -115,37 +116,81 @@ def with_nonlinear(plan: Plan, crane: Crane, rope_length: float | None = None) -
     return replace(plan, nonlinear=simulate_plans([plan], crane, rope_length=rope_length)[0])
 
 
+#: physics step of the refinement's candidate runs (at most; a divisor of the plan's sample period)
+REFINE_PHYSICS_DT = 0.01
+
+
+def final_amplitudes(plans: list[Plan], crane: Crane, rope_length: float | None = None) -> np.ndarray:
+    """rad: residual amplitude of each plan from the state at the end of the move only (cheap: no rest
+    simulated). Fixed-length pendulum after the move: cos θ0 = cos θ − θ'² l/(2g) (energy, exact for the planar
+    pendulum; per x and y for the spherical one); hook block + load: the linear modal envelope of the final
+    state (:mod:`crane_planner.modal`). The refinement's criterion; the reported prediction is
+    :func:`simulate_plans`."""
+    from crane_sim.offline import run_acceleration_profile  # noqa: PLC0415
+
+    length = plans[0].rope_length if rope_length is None else rope_length
+    t, acc, dt = _inputs(plans)
+    step = dt / max(1, math.ceil(dt / REFINE_PHYSICS_DT - 1e-9))
+    res = run_acceleration_profile(crane, t, {a: (v[0] if len(plans) == 1 else v) for a, v in acc.items()},
+                                   model=sim_model(plans[0], crane), rope_length=length, physics_dt=step,
+                                   interpolation="zoh", extra_time=0.0)
+    end = lambda a: np.atleast_1d(np.asarray(a)[..., -1])  # noqa: E731
+    g = crane.gravity
+    if res.has_load_pendulum:
+        from .modal import model_for  # noqa: PLC0415
+
+        m = model_for(float(np.mean(end(res.rope_length))), g, (crane.hook.mass, crane.payload.mass,
+                                                                  crane.hook.sling_length))
+        vinv = np.linalg.inv(m.shapes)
+        out = np.zeros(len(plans))
+        for ax in ("x", "y"):
+            th = np.stack([end(getattr(res, f"sway_{ax}")), end(getattr(res, f"load_sway_{ax}"))])
+            rate = np.stack([end(getattr(res, f"sway_{ax}_rate")), end(getattr(res, f"load_sway_{ax}_rate"))])
+            q, qd = vinv @ th, vinv @ rate
+            amp = np.sqrt(q**2 + (qd / m.omegas[:, None]) ** 2)
+            out = np.maximum(out, np.max(np.abs(m.shapes) @ amp, axis=0))
+        return out
+    l_end = end(res.rope_length)
+    out = np.zeros(len(plans))
+    for ax in ("x", "y"):
+        th, rate = end(getattr(res, f"sway_{ax}")), end(getattr(res, f"sway_{ax}_rate"))
+        out = np.hypot(out, np.arccos(np.clip(np.cos(th) - rate**2 * l_end / (2.0 * g), -1.0, 1.0)))
+    return out
+
+
 def _evaluate(replan: Callable[[float], Plan], crane: Crane, scales: np.ndarray, rope_length: float | None):
     cands = [replan(float(x)) for x in scales]
-    if len({(c.dt, c.rope_length) for c in cands}) == 1:
-        rows = simulate_plans(cands, crane, rope_length=rope_length)
-    else:
-        rows = [simulate_plans([c], crane, rope_length=rope_length)[0] for c in cands]
-    return cands, rows
+    if len({(c.dt, len(next(iter(c.axes.values())).t)) for c in cands}) == 1 or \
+            len({c.dt for c in cands}) == 1:
+        return cands, final_amplitudes(cands, crane, rope_length)
+    return cands, np.array([final_amplitudes([c], crane, rope_length)[0] for c in cands])
 
 
 def refine(replan: Callable[[float], Plan], crane: Crane, base: Plan, tolerance: float | None = None,
-           span: float = 0.04, points: int = 9, rope_length: float | None = None) -> tuple[Plan, dict[str, Any]]:
+           span: float = 0.04, points: int = 7, rope_length: float | None = None) -> tuple[Plan, dict[str, Any]]:
     """Re-design with frequency scale s (``replan(s)``) so the nonlinear residual is smallest: a coarse batch
     over [1 − span, 1 + span/4], a fine batch around its best, and the V-shaped minimum fitted through the
-    best fine point's neighbours. Returns (plan with its ``nonlinear`` predictions, refinement report)."""
+    best fine point's neighbours, each candidate judged by :func:`final_amplitudes` (one batched run to the end
+    of the move). The winner is then simulated in full (:func:`simulate_plans`). Returns (plan with its
+    ``nonlinear`` predictions, refinement report)."""
     t0 = time.perf_counter()
-    nominal = simulate_plans([base], crane, rope_length=rope_length)[0]
-    if tolerance is not None and worst(nominal) <= tolerance:
-        return replace(base, nonlinear=nominal), {"scale": 1.0, "evaluations": 1, "skipped": "within tolerance"}
-    best = (worst(nominal), 1.0, base, nominal)
+    nominal_amp = float(final_amplitudes([base], crane, rope_length)[0])
+    if tolerance is not None and nominal_amp <= tolerance:
+        row = simulate_plans([base], crane, rope_length=rope_length)[0]
+        if worst(row) <= tolerance:
+            return replace(base, nonlinear=row), {"scale": 1.0, "evaluations": 1, "skipped": "within tolerance"}
+    best = (nominal_amp, 1.0, base)
     coarse = np.linspace(1.0 - span, 1.0 + span / 4.0, points)
     step = float(coarse[1] - coarse[0])
     evaluations = 1
     for scales in (coarse, None):
         if scales is None:
-            scales = best[1] + step * np.linspace(-1.0, 1.0, 9)
-        cands, rows = _evaluate(replan, crane, scales, rope_length)
+            scales = best[1] + step * np.linspace(-1.0, 1.0, 5)
+        cands, r = _evaluate(replan, crane, scales, rope_length)
         evaluations += len(scales)
-        r = np.array([worst(x) for x in rows])
         i = int(np.argmin(r))
         if r[i] < best[0]:
-            best = (float(r[i]), float(scales[i]), cands[i], rows[i])
+            best = (float(r[i]), float(scales[i]), cands[i])
         step = float(scales[1] - scales[0])
     if 0 < i < len(scales) - 1:  # V-shaped minimum: intersect the lines through the neighbours on each side
         (s0, s1, s2), (r0, r1, r2) = scales[i - 1:i + 2], r[i - 1:i + 2]
@@ -154,10 +199,12 @@ def refine(replan: Callable[[float], Plan], crane: Crane, base: Plan, tolerance:
             s_star = (r2 - r0 + left * s0 - right * s2) / (left - right)
             if s0 < s_star < s2:
                 p = replan(float(s_star))
-                row = simulate_plans([p], crane, rope_length=rope_length)[0]
                 evaluations += 1
-                if worst(row) < best[0]:
-                    best = (worst(row), float(s_star), p, row)
-    report = {"scale": best[1], "evaluations": evaluations, "nominal_residual": worst(nominal),
-              "refined_residual": best[0], "compute_ms": 1e3 * (time.perf_counter() - t0)}
-    return replace(best[2], nonlinear=best[3]), report
+                amp = float(final_amplitudes([p], crane, rope_length)[0])
+                if amp < best[0]:
+                    best = (amp, float(s_star), p)
+    row = simulate_plans([best[2]], crane, rope_length=rope_length)[0]
+    report = {"scale": best[1], "evaluations": evaluations, "nominal_amplitude": nominal_amp,
+              "refined_amplitude": best[0], "refined_residual": worst(row),
+              "compute_ms": 1e3 * (time.perf_counter() - t0)}
+    return replace(best[2], nonlinear=row), report

@@ -99,8 +99,11 @@ def test_auto_meets_tolerance_over_band():
     for row in p.parameters["auto"]["candidates"]:  # nothing shorter meets the tolerance
         if row["worst_residual"] <= tol:
             assert row["duration"] >= chosen["duration"] - 1e-12
-    with pytest.raises(PlanningError, match="^sway_tolerance"):
-        plan(req.with_changes(sway_tolerance=math.radians(1e-5)), crane)
+    tiny = math.radians(1e-3)  # 1000× below the unshaped residual: only the robust LP meets it
+    q = plan(req.with_changes(sway_tolerance=tiny), crane)
+    assert q.method == "time_optimal" and q.parameters["auto"]["chosen"].get("robust")
+    assert worst_residual(q, band, 401) <= tiny * 1.001
+    assert q.duration > p.duration
 
 
 @pytest.mark.parametrize("kw,field", [

@@ -30,7 +30,8 @@ class MethodDef:
     name: str
     fn: MethodFn
     options: tuple[str, ...]  #: PlanRequest option fields the method uses (crane_planner.options)
-    auto: tuple[dict[str, Any], ...]  #: option sets auto tries (empty: not an auto candidate)
+    #: option sets auto tries (empty: not an auto candidate); {"robust": True}: designed once over auto's band
+    auto: tuple[dict[str, Any], ...]
     reference: str  #: docs/references.md key and place, or the textbook source
     when: str  #: one line: when to use it
     hoisting: bool = False  #: supports hoisting during travel (time-varying shaper timing)
@@ -70,7 +71,7 @@ METHOD_TABLE: tuple[MethodDef, ...] = (
     MethodDef("bang_bang", bang_bang.plan_bang_bang, (), (), "[yusop2006] Sec. 2.5, 5.4.1",
               "the paper's baseline only (full sway)", zero_residual=False),
     MethodDef("time_optimal", time_optimal.plan_time_optimal,
-              ("robust_band", "sway_tolerance", "design_modes", "refine_nonlinear"), ({},),
+              ("robust_band", "sway_tolerance", "design_modes", "refine_nonlinear"), ({}, {"robust": True}),
               "linear program (project reference)",
               "the shortest swing-free move; with --robust-band the shortest robust one"),
     MethodDef("auto", auto.plan_auto, ("robust_band", "sway_tolerance", "vibration_tolerance", "design_modes"), (),

@@ -22,7 +22,7 @@ from crane_description import Crane
 
 from ..plan import Plan, PlanningError
 from ..options import DEFAULT_AUTO_BAND
-from ..request import PlanRequest, rope_band
+from ..request import PlanRequest, design_rope_length, rope_band
 
 def worst_residual(plan: Plan, band: tuple[float, float], points: int = 81) -> float:
     """rad: max predicted residual of ``plan`` for rope lengths over ``band``."""
@@ -44,17 +44,23 @@ def plan_auto(request: PlanRequest, crane: Crane) -> Plan:
     designs = np.geomspace(lo, hi, n_design) if hi > lo else np.array([lo])
     tried: list[dict] = []
     best: tuple[float, float, Plan, dict] | None = None
+    nominal = design_rope_length(request, crane)
     for method, overrides in auto_candidates():
-        for ld in designs:
-            req = replace(request, method=method, rope_length=float(ld), rope_length_band=None, robust_band=None,
-                          **overrides)
+        robust = overrides.pop("robust", False)
+        for ld in ([nominal] if robust else designs):
+            # a robust candidate (time_optimal over the band) is designed once, at the nominal length, for the
+            # band and tolerance itself; the others are designed for single lengths spread over the band
+            band_kw = dict(rope_length_band=(lo, hi), sway_tolerance=0.99 * request.sway_tolerance) if robust \
+                else dict(rope_length_band=None)
+            req = replace(request, **{"method": method, "rope_length": float(ld), "robust_band": None, **band_kw,
+                                      **overrides})
             try:
                 p = BY_NAME[method].fn(req, crane)
             except PlanningError:
                 continue
             worst = worst_residual(p, (lo, hi), n_band)
             row = {"method": method, **overrides, "design_rope_length": float(ld), "duration": p.duration,
-                   "worst_residual": worst}
+                   "worst_residual": worst, **({"robust": True} if robust else {})}
             tried.append(row)
             if worst <= request.sway_tolerance and (best is None or (p.duration, worst) < best[:2]):
                 best = (p.duration, worst, p, row)

@@ -171,14 +171,15 @@ def _smallest_feasible(lo: int, hi: int, h: float, args: tuple, solves: list[int
 
 def solve(distance: float, v_max: float, a_max: float, omega: float, *, sample_period: float = 1e-3,
           extra_modes: tuple[float, ...] = (), band: BandConstraint | None = None, coarse_intervals: int = 100,
-          refine_factor: int = 4, max_intervals: int = 1600) -> LpSolution:
+          refine_factor: int = 4, max_intervals: int = 1600, t_lower: float = 0.0) -> LpSolution:
     """Minimum-time rest-to-rest move of ``distance`` (m, signed) under the limits with zero residual at
     ``omega`` and every frequency of ``extra_modes`` (rad/s), and, with ``band``, |residual| ≤ V on its rows.
 
     Grid steps are integer multiples of ``sample_period`` (so the sampled plan is exact). The coarse search uses
     about ``coarse_intervals`` intervals; each refinement divides the step by ``refine_factor`` (the coarse answer
     stays feasible on the finer grid) and searches just below the previous answer, until the step is one sample
-    period or the grid would exceed ``max_intervals``.
+    period or the grid would exceed ``max_intervals``. ``t_lower`` (s): a duration known to be infeasible or
+    optimal with fewer constraints (the cutting-plane rounds: adding band rows never shortens the move).
     """
     if not (v_max > 0 and a_max > 0 and omega > 0):
         raise PlanningError(f"limits: v_max, a_max and the pendulum frequency must be > 0 "
@@ -188,9 +189,11 @@ def solve(distance: float, v_max: float, a_max: float, omega: float, *, sample_p
     if refine_factor < 2:
         raise PlanningError(f"refine_factor: must be an integer >= 2, got {refine_factor}")
     sign = math.copysign(1.0, distance)
-    omegas = np.array([omega, *extra_modes], dtype=float)
+    # with a band the design frequencies are inside it: |residual| <= V there too, not necessarily 0 (EI-like)
+    omegas = np.array([] if band is not None else [omega, *extra_modes], dtype=float)
     args = (abs(distance), v_max, a_max, omegas, band)
     t_rigid = rigid_body_time(distance, v_max, a_max)
+    t_floor = max(t_rigid, t_lower)
     t_upper = t_rigid + math.pi / omega  # ZV-shaped trapezoid: always feasible without the band
     solves = [0]
     # coarse step: a multiple of the sample period, itself a power of refine_factor times a fine multiple
@@ -201,9 +204,9 @@ def solve(distance: float, v_max: float, a_max: float, omega: float, *, sample_p
         m, levels = m // refine_factor, levels + 1
     m *= refine_factor**levels
     h = m * sample_period
-    hi = math.ceil(t_upper / h) + 1
+    hi = max(math.ceil(t_upper / h), math.ceil(t_floor / h)) + 1
     best = None
-    for _ in range(10):
+    for _ in range(4):  # up to 8× the ZV-shaped duration (beyond: a needlessly slow LP, the request is unreal)
         best = _feasible(hi, h, *args)
         solves[0] += 1
         if best is not None:
@@ -212,7 +215,7 @@ def solve(distance: float, v_max: float, a_max: float, omega: float, *, sample_p
     if best is None:
         raise PlanningError(f"time_optimal: no zero-residual move found up to {hi * h:.4g} s "
                             f"(band {'yes' if band is not None else 'no'})")
-    lo = max(1, math.floor(t_rigid / h * (1 - 1e-12)))
+    lo = max(1, math.floor(t_floor / h * (1 - 1e-12)))
     if lo >= hi:
         lo = hi - 1
     n, best = _smallest_feasible(lo, hi, h, args, solves, best)
@@ -221,7 +224,7 @@ def solve(distance: float, v_max: float, a_max: float, omega: float, *, sample_p
         h_f = m_f * sample_period
         hi_f = n * refine_factor  # same duration, finer grid: the coarse solution is feasible here
         best_f = np.repeat(best, refine_factor)
-        lo_f = max(math.floor(t_rigid / h_f * (1 - 1e-12)), hi_f - refine_factor)
+        lo_f = max(math.floor(t_floor / h_f * (1 - 1e-12)), hi_f - refine_factor)
         while lo_f > 1:  # lo_f must be infeasible; rarely the finer grid gains more than one coarse step
             solves[0] += 1
             if _feasible(lo_f, h_f, *args) is None:
@@ -261,7 +264,7 @@ def plan_time_optimal(request: PlanRequest, crane: Crane) -> Plan:
     """Minimum-time zero-residual move (LP + bisection); with ``robust_band`` B the residual stays within the
     tolerance (``sway_tolerance`` rad, default 1 % of the unshaped trapezoid's residual at the design length)
     over rope lengths l(1 ± B), checked on ``options["check_points"]`` (default 201) lengths.
-    ``request.options``: ``band_points`` (LP lengths, default 21), ``coarse_intervals`` (100), ``refine_factor``
+    ``request.options``: ``band_points`` (initial LP lengths, default 9), ``coarse_intervals`` (100), ``refine_factor``
     (4), ``max_intervals`` (1600; 400 with a band)."""
     move = resolve_move(request, crane)
     opts = request.options
@@ -288,11 +291,15 @@ def plan_time_optimal(request: PlanRequest, crane: Crane) -> Plan:
             base = trapezoid(move.distance, move.v_max, move.a_max).steps()
             tol = 0.01 * float(np.max(modal.residuals(modal.model_for(move.rope_length, move.gravity, move.hook),
                                                       base)))
-        lengths = np.geomspace(lo, hi, max(3, _int_option(opts, "band_points", 21)))
-        for _ in range(4):  # cutting planes: add the dense-grid lengths that exceed the tolerance
+        if not tol >= 1e-9:
+            raise PlanningError(f"sway_tolerance: {tol:.3g} rad is below what the LP resolves (1e-9 rad)")
+        lengths = np.geomspace(lo, hi, max(3, _int_option(opts, "band_points", 9)))
+        t_lower = 0.0
+        for _ in range(6):  # cutting planes: add the dense-grid lengths that exceed the tolerance
             ws, wts = band_weights(move, lengths)
             sol = solve(move.distance, move.v_max, move.a_max, move.omega, band=BandConstraint(ws, wts, tol),
-                        max_intervals=_int_option(opts, "max_intervals", 400), **common)
+                        max_intervals=_int_option(opts, "max_intervals", 400), t_lower=t_lower, **common)
+            t_lower = sol.duration - sol.sample_period
             worst = dense_worst(sol.profile(), move, check)
             bad = check[worst > tol * (1 + 1e-6)]
             if not len(bad):
