@@ -12,6 +12,7 @@ EXECUTABLES = {
     "compare": "crane_bringup.compare:main",
     "run_scenario": "crane_bringup.run_scenario:main",
     "demo": "crane_bringup.demo:main",
+    "reproduce_all": "crane_bringup.reproduce_all:main",
 }
 
 setup(

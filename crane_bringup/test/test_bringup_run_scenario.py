@@ -1,0 +1,93 @@
+"""``run_scenario`` end to end through the real node processes (sim_node, planner_node, estimator_node,
+controller_node, record) over DDS: every run completes, shaped moves leave at least 10x less residual sway than
+the unshaped trapezoid at the design rope, every bag opens with rosbags and the mcap library with matching
+counts and no lost lockstep state; a node killed mid-run is named, the runner exits non-zero and the partial bag
+is readable."""
+import json
+import os
+import subprocess
+
+import numpy as np
+import pytest
+
+pytest.importorskip("rclpy")
+
+from crane_bringup import bagio  # noqa: E402
+from crane_bringup.harness import CRANE, ROOT  # noqa: E402
+from crane_bringup.run_metrics import metrics  # noqa: E402
+from crane_bringup.runs import load_run  # noqa: E402
+
+pytestmark = pytest.mark.dds
+SCENARIO = """
+name: accept
+crane: hoang_lab
+control_period: 0.02
+moves:
+  - {distance: 2.0}
+runs:
+  - {method: trapezoid}
+  - {method: zvd}
+  - {method: staircase}
+"""
+
+
+def _run(harness, tmp_path, *extra, timeout=600):
+    f = tmp_path / "accept.yaml"
+    f.write_text(SCENARIO)
+    env = harness.env({"CRANE_DOMAIN_BASE": str(harness.domain_id)})
+    return subprocess.run([str(CRANE), "run", "crane_bringup", "run_scenario", str(f), "--out",
+                           str(tmp_path / "bags"), "--json", *extra], capture_output=True, text=True,
+                          timeout=timeout, env=env, cwd=str(ROOT))
+
+
+@pytest.fixture(scope="module")
+def scenario_run(harness, tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("run")
+    out = _run(harness, tmp)
+    return tmp, out
+
+
+def test_every_run_completes_and_shaping_cuts_the_residual_tenfold(scenario_run):
+    tmp, out = scenario_run
+    assert out.returncode == 0, out.stderr[-3000:]
+    doc = json.loads(out.stdout[out.stdout.index("{\n"):])  # after any build output of ./crane run
+    assert [r["name"] for r in doc["runs"]] == ["trapezoid", "zvd", "staircase"]
+    assert all(r["ok"] for r in doc["runs"])
+    m = {name: metrics(load_run(tmp / "bags" / name)) for name in ("trapezoid", "zvd", "staircase")}
+    for shaped in ("zvd", "staircase"):
+        assert m[shaped]["residual_sway"] * 10 <= m["trapezoid"]["residual_sway"], m
+
+
+@pytest.mark.parametrize("name", ["trapezoid", "zvd", "staircase"])
+def test_bags_open_with_rosbags_and_mcap_and_lose_no_state(scenario_run, name):
+    tmp, _ = scenario_run
+    bag = tmp / "bags" / name
+    info = bagio.bag_info(bag)
+    assert info.complete and info.run_info["method"] == name
+    from rosbags.highlevel import AnyReader
+    with AnyReader([bag]) as reader:
+        counts = {}
+        for conn, _, raw in reader.messages():
+            reader.deserialize(raw, conn.msgtype)
+            counts[conn.topic] = counts.get(conn.topic, 0) + 1
+    assert counts == info.counts
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+    with open(bagio.mcap_file(bag), "rb") as f:
+        stamps = [m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for _, _, _, m in
+                  make_reader(f, decoder_factories=[DecoderFactory()]).iter_decoded_messages(
+                      topics=["/crane/state_truth"], log_time_order=False)]
+    # lockstep: one state per 20 ms from the first recorded to the last, none missing
+    steps = np.diff(np.unique(np.round(stamps, 6)))
+    assert steps.size > 500 and np.allclose(steps, 0.02, atol=1e-6)
+
+
+def test_a_killed_node_is_named_and_the_partial_bag_is_readable(harness, tmp_path):
+    out = _run(harness, tmp_path, "--only", "zvd", "--kill-after", "2.0", "controller_node")
+    assert out.returncode == 1
+    assert "controller_node" in out.stderr and "exited with code" in out.stderr
+    assert "Traceback" not in out.stderr.split("log tail")[0]
+    bag = tmp_path / "bags" / "zvd"
+    info = bagio.bag_info(bag)
+    assert info.counts.get("/crane/state_truth", 0) > 10
+    load_run(bag)  # the partial run still loads for compare

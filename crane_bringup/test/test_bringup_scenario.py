@@ -1,0 +1,77 @@
+"""Scenario files: the shipped sets load and expand as documented; bad files are refused by ``run_scenario``
+with exit code 2 and a reason naming the file and the key."""
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from crane_planner.api import available_methods
+
+from crane_bringup.scenario import ScenarioError, load_scenario
+from crane_bringup.stack import sim_params
+
+GOOD = """
+name: t
+crane: hoang_lab
+control_period: 0.02
+moves:
+  - {distance: 1.0}
+rope_length_factors: [1.0, 1.2]
+runs:
+  - {method: zv}
+"""
+
+
+def test_demo_set_is_hoang_lab_at_two_rope_lengths():
+    sc = load_scenario("demo")
+    assert {r.crane for r in sc.runs} == {"hoang_lab"}
+    assert {r.rope_factor for r in sc.runs} == {1.0, 1.2}
+    assert "trapezoid" in {r.method for r in sc.runs}
+    # the 20 % longer rope is what the sim gets; the plan and gains keep the design rope
+    long_run = next(r for r in sc.runs if r.rope_factor == 1.2)
+    assert sim_params(long_run)["rope_length"] == pytest.approx(1.2 * 1.2)
+
+
+def test_full_set_has_every_method_and_the_industrial_cranes():
+    sc = load_scenario("full")
+    hoang = {r.method for r in sc.runs if r.crane == "hoang_lab"}
+    assert hoang == set(available_methods()) - {"auto"}
+    cranes = {r.crane for r in sc.runs}
+    assert {"container_gantry_45t", "industrial_overhead_5t"} <= cranes
+    assert any(r.move.hoist_to for r in sc.runs if r.crane == "container_gantry_45t")
+    assert any(r.controller == "partial_state" for r in sc.runs if r.crane == "industrial_overhead_5t")
+
+
+@pytest.mark.parametrize("change, key", [
+    (("crane: hoang_lab", "crane: no_such_crane"), "crane"),
+    (("method: zv", "method: zz_top"), "runs[0].method"),
+    (("moves:\n  - {distance: 1.0}\n", ""), "moves"),
+    (("control_period: 0.02", "control_period: 0.02\nduration: -1"), "duration"),
+    (("control_period: 0.02", "control_period: 0.02\nspeed: 3"), "speed"),
+    (("{distance: 1.0}", "{distanse: 1.0}"), "moves[0].distanse"),
+    (("[1.0, 1.2]", "[1.0, 2.0]"), "rope_length_factors[1]"),
+])
+def test_bad_scenarios_name_the_key(tmp_path, change, key):
+    f = tmp_path / "bad.yaml"
+    f.write_text(GOOD.replace(*change))
+    with pytest.raises(ScenarioError) as exc:
+        load_scenario(f)
+    assert str(exc.value).startswith(f"{f}: {key}")
+
+
+@pytest.mark.parametrize("change, words", [
+    (("crane: hoang_lab", "crane: no_such_crane"), "unknown crane"),
+    (("method: zv", "method: zz_top"), "unknown method"),
+    (("moves:\n  - {distance: 1.0}\n", ""), "moves: missing"),
+    (("control_period: 0.02", "control_period: 0.02\nduration: -1"), "duration: must be >= 0"),
+])
+def test_run_scenario_exits_2_with_the_reason(tmp_path, change, words):
+    f = tmp_path / "bad.yaml"
+    f.write_text(GOOD.replace(*change))
+    out = subprocess.run([sys.executable, "-c", "import sys; from crane_bringup.run_scenario import main; "
+                          "sys.exit(main())", str(f), "--out", str(tmp_path / "bags")],
+                         capture_output=True, text=True, timeout=60)
+    assert out.returncode == 2
+    assert words in out.stderr and str(f) in out.stderr and "Traceback" not in out.stderr
+    assert not (tmp_path / "bags").exists()
