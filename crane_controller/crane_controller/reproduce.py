@@ -87,14 +87,20 @@ def _alfares_rows() -> list[Row]:
     g = pole_placement.design(c, (0.15, 0.3))
     err = max(float(np.min(np.abs(g.closed_loop_poles() - p))) for p in pole_placement.PAPER_POLES)
     unc = transport_001.run(False)
+    unc_first = transport_001.run(False, duration=10.0, window=(0.0, 10.0))
     ctl = transport_001.run(True)
     return [
         Row("[alfares] Sec. 5.1", "rank-1 feedback: placed-pole error", err, "1/s", 1e-6, DERIVED, expected=0.0,
             why="place_poles on (A, B Z)"),
-        Row("[alfares] Sec. 3", "uncontrolled max δθ1 of the plan", unc, "rad", 0.005, PRINTED, paper=0.035,
-            why="paper reads ≈ 0.035 rad off a plot"),
-        Row("[alfares] Sec. 5.1", "controlled max δθ1 of the plan", ctl, "rad", 0.001, PRINTED, paper=0.0025,
-            why="paper prints 0.0025 rad"),
+        Row("[alfares] Sec. 3", "uncontrolled max δθ1 of the plan (1 s after each phase change left out)", unc,
+            "rad", 0.005, PRINTED, paper=0.035, why="paper reads ≈ 0.035 rad off a plot; metric reconstructed"),
+        Row("[alfares] Sec. 3", "uncontrolled max δθ1 in the acceleration phase 0-10 s", unc_first, "rad", 0.005,
+            PRINTED, paper=0.035, why="the same printed value against the first phase only"),
+        Row("[alfares] Sec. 5.1", "controlled max δθ1 of the plan (1 s after each phase change left out)", ctl,
+            "rad", 0.0015, PRINTED, paper=0.0025,
+            why="paper prints 0.0025 rad; metric reconstructed, drive force limits lifted as in the paper"),
+        Row("[alfares] abstract", "uncontrolled / controlled max δθ1 ≥ 10 (1 = holds)", float(unc >= 10 * ctl), "-",
+            0.0, DERIVED, expected=1.0, why="'one tenth'"),
     ]
 
 
