@@ -5,8 +5,8 @@
 Part 1: median and p99 wall time per IMU sample of each filter core (both planes; pendulum single and double
 pendulum, quaternion), and of the full Estimator.imu() path (input checks, joints, latency prediction).
 Part 2 (--node-seconds > 0): starts estimator_node (by PID, own ROS domain), publishes hook/imu at 1 kHz for
-the given time and counts sway messages received vs IMU messages sent, and the node's processed count from
-/diagnostics. Prints figures; never fails on timing.
+the given time and reports the node's received / processed / published counts from /diagnostics against the
+number sent (lost = sent − received: the node's subscription queue of 1000 overflowed). Prints figures; never fails on timing.
 """
 from __future__ import annotations
 
@@ -82,7 +82,6 @@ def bench_node(seconds: float) -> None:
     from sensor_msgs.msg import Imu
 
     from crane_bringup.harness import Harness, RosProbe, domain_for, release_domain
-    from crane_msgs.msg import SwayEstimate
 
     os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     domain = domain_for("bench_estimator")
@@ -91,7 +90,6 @@ def bench_node(seconds: float) -> None:
     try:
         h.start("crane_estimator", "estimator_node", params={"crane": "hoang_lab", "imu_timeout_s": 5.0})
         probe = RosProbe(domain, "bench_imu")
-        got = probe.collect(SwayEstimate, "/crane/sway", 1000)
         diags = probe.collect(DiagnosticArray, "/diagnostics", 10)
         pub = probe.node.create_publisher(Imu, "/crane/hook/imu", 1000)
         probe.spin_until(lambda: pub.get_subscription_count() > 0 and
@@ -111,19 +109,25 @@ def bench_node(seconds: float) -> None:
             m.angular_velocity.y = 1e-3 * math.sin(k * 1e-3 * 2.86)
             pub.publish(m)
         sent_time = time.perf_counter() - t_start
+        vals: dict = {}
+
+        def done() -> bool:  # the node's own counts (a probe that also subscribed to sway would fall behind)
+            for d in reversed(diags):
+                v = {kv.key: kv.value for st in d.status for kv in st.values}
+                if "received" in v:
+                    vals.update(v)
+                    return int(v["received"]) >= n
+            return False
+
         try:
-            probe.spin_until(lambda: len(got) >= n, 30, "all estimates")
+            probe.spin_until(done, 60, "the node to receive every sample")
         except TimeoutError:
             pass  # reported below as received < sent
         probe.spin_for(2.5)  # one more /diagnostics report
-        processed = "?"
-        for d in reversed(diags):
-            vals = {kv.key: kv.value for st in d.status for kv in st.values}
-            if "processed" in vals:
-                processed = vals["processed"]
-                break
-        print(f"node at 1 kHz for {seconds:g} s: sent {n} IMU in {sent_time:.1f} s, received {len(got)} sway, "
-              f"node processed {processed}")
+        done()
+        print(f"node at 1 kHz for {seconds:g} s: sent {n} IMU in {sent_time:.1f} s; node received "
+              f"{vals.get('received', '?')}, processed {vals.get('processed', '?')}, published "
+              f"{vals.get('published', '?')} sway")
     except TimeoutError as exc:
         print(f"node benchmark: {exc}")
     finally:
