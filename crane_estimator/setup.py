@@ -7,6 +7,7 @@ EXECUTABLES = {
     "estimator_node": "crane_estimator.estimator_node:main",
     "evaluate": "crane_estimator.evaluate:main",
     "identify": "crane_estimator.identify_cli:main",
+    "reproduce": "crane_estimator.reproduce:main",
 }
 
 setup(

@@ -88,3 +88,12 @@ def test_evaluate_json():
     r = subprocess.run([sys.executable, "-m", "crane_estimator.evaluate", "--method", "kalman"],
                        capture_output=True, text=True, timeout=60)
     assert r.returncode == 2 and "--method" in r.stderr
+
+
+def test_reproduce_rows_pass():
+    r = subprocess.run([sys.executable, "-m", "crane_estimator.reproduce", "--json"], capture_output=True,
+                       text=True, timeout=300)
+    assert r.returncode == 0, r.stdout + r.stderr
+    rows = json.loads(r.stdout)
+    assert len(rows) == 5 and all(row["ok"] for row in rows)
+    assert {row["provenance"] for row in rows} == {"derived"}
