@@ -59,18 +59,19 @@ def simulator_speed(seconds: float = 1.5) -> None:
     from crane_sim.simulator import CraneSimulator, SimConfig
 
     print("velocity-command plant: CraneSimulator.step, 10 ms control, crane drives + IMU + encoders "
-          "(target >= 20x)")
+          "(target >= 20x); wall clock and this process's CPU time (the latter is what a loaded machine hides)")
     for crane in SEED_CRANES:
         s = CraneSimulator(SimConfig(crane=crane))
         s.command("velocity", {a: 0.3 for a in s.axes if a != "hoist"})
         s.step()
-        n, t0 = 0, time.perf_counter()
+        n, t0, c0 = 0, time.perf_counter(), time.process_time()
         while time.perf_counter() - t0 < seconds:
             s.step()
             n += 1
-        w = time.perf_counter() - t0
+        w, cpu = time.perf_counter() - t0, time.process_time() - c0
         kinds = ",".join(sorted({s.crane.axis(a).drive.kind for a in s.axes}))
-        print(f"  {crane:24s} {s.model_name:16s} {kinds:18s} {n * s.config.control_period / w:7.1f}x")
+        sim_s = n * s.config.control_period
+        print(f"  {crane:24s} {s.model_name:16s} {kinds:18s} wall {sim_s / w:7.1f}x   cpu {sim_s / cpu:7.1f}x")
 
 
 def node_lockstep_speed(seconds: float, markers: bool, executor_note: str = "") -> None:

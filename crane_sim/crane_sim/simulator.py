@@ -136,6 +136,10 @@ class CraneSimulator:
         self.drives = {a: make_drive(c.axis(a), cfg.quantizer_mode) for a in self.axes}
         self._ideal = {a: VelocityDrive(0.0, c.axis(a).limits.max_acceleration, c.axis(a).limits.max_velocity)
                        for a in self.axes}
+        self._limits = {a: c.axis(a).limits for a in self.axes}
+        #: the drive a velocity command goes through: the YAML's, or the ideal one for force-driven axes
+        self._velocity_drive = {a: self._ideal[a] if c.axis(a).drive.kind == "force" else self.drives[a]
+                                for a in self.axes}
         self.command_mode = "velocity"
         self.command_values = {a: 0.0 for a in self.axes}
         self.k = 0
@@ -220,16 +224,14 @@ class CraneSimulator:
         i = self.plant.model.axis_index(axis)
         return AxisState(float(self.plant.q[i]), float(self.plant.qd[i]))
 
-    def _input_for(self, axis: str, dt: float) -> AxisInput | DriveCommand:
-        lim = self.crane.axis(axis).limits
+    def _input_for(self, axis: str, dt: float) -> AxisInput | DriveCommand | MotorCommand:
+        lim = self._limits[axis]
         v = self.command_values[axis]
         if self.command_mode == "force":
             return AxisInput(FORCE, max(-lim.max_force, min(lim.max_force, v)))
         if self.command_mode == "acceleration":
             return AxisInput(ACCELERATION, max(-lim.max_acceleration, min(lim.max_acceleration, v)))
-        drive = self.drives[axis]
-        if self.crane.axis(axis).drive.kind == "force":
-            drive = self._ideal[axis]
+        drive = self._velocity_drive[axis]
         if isinstance(drive, VelocityDrive):
             return drive.command(v, dt)  # sampled each physics step (also on the compiled path)
         return MotorCommand(drive, v)  # stateful (induction motor): updated each physics step by the stepper
@@ -243,14 +245,14 @@ class CraneSimulator:
         self._sample_imu(out)
         return out
 
-    def _sample_imu(self, inputs: dict[str, AxisInput], current: bool = False) -> None:
+    def _sample_imu(self, inputs: dict | None = None, current: bool = False) -> None:
         """A sample when one is due; ``current``: the plant's last solution is that of ``inputs`` at this state
-        (after a compiled period), so it is reused instead of solving again."""
+        (after a compiled period), so it is reused instead of solving again. ``inputs`` None: the held ones."""
         if self.plant.t + 1e-9 < self.imu.next_sample_time():
             return
         sol = self.plant.current_solution() if current else None
         if sol is None:
-            sol = self.plant.solve(inputs)
+            sol = self.plant.solve(self._inputs_now() if inputs is None else inputs)
         kin = self.plant.model.hook_kinematics(self.plant.q, self.plant.qd, sol.qdd)
         sample = self.imu.update(self.plant.t, kin)
         if sample is not None:
@@ -272,7 +274,7 @@ class CraneSimulator:
             self.plant.step(self.config.control_period, {})  # stateful drives update every physics step (hook)
         self.k += 1
         self.plant.t = self.t  # no drift from summing physics_dt
-        self._sample_imu(self._inputs_now(), current=constant)
+        self._sample_imu(None, current=constant)
         out, self._pending_imu = tuple(self._pending_imu), []
         return StepOutput(imu=out, end_stop_hits=self._check_end_stops())
 
