@@ -4,8 +4,8 @@
 
 Part 1: median and p99 wall time per IMU sample of each filter core (both planes; pendulum single and double
 pendulum, quaternion), and of the full Estimator.imu() path (input checks, joints, latency prediction).
-Part 2 (--node-seconds > 0): starts estimator_node (by PID, own ROS domain), publishes hook/imu at 1 kHz for
-the given time and reports the node's received / processed / published counts from /diagnostics against the
+Part 2 (--node-seconds > 0): starts estimator_node (by PID, own ROS domain), publishes hook/imu at 1 kHz (bursts of 10
+every 10 ms) for the given time and reports the node's received / processed / published counts from /diagnostics against the
 number sent (lost = sent − received: the node's subscription queue of 1000 overflowed). Prints figures; never fails on timing.
 """
 from __future__ import annotations
@@ -100,10 +100,11 @@ def bench_node(seconds: float) -> None:
         m.linear_acceleration.z = 9.81
         m.orientation_covariance[0] = -1.0
         t_start = time.perf_counter()
-        for k in range(n):
-            target = t_start + k * 1e-3
-            while time.perf_counter() < target:
-                probe.spin_for(0.0) if target - time.perf_counter() > 2e-4 else None
+        for k in range(n):  # 1 kHz stamps, published in bursts of 10 every 10 ms (an IMU driver reading its FIFO)
+            if k % 10 == 0:
+                wait = t_start + k * 1e-3 - time.perf_counter()
+                if wait > 0:
+                    time.sleep(wait)
             ns = (k + 1) * 1_000_000
             m.header.stamp = Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
             m.angular_velocity.y = 1e-3 * math.sin(k * 1e-3 * 2.86)

@@ -20,7 +20,7 @@ PARAMS = ParamTable("estimator_node", "hook sway angle and rate from hook/imu an
     Param("quaternion_accel_std", 0.5, "quaternion: std of the gravity-only accelerometer model", unit="m/s^2",
           min=0.0, min_inclusive=False),
     Param("gate", 20.0, "Mahalanobis gate of each innovation (0 = off); 3 in a row are accepted", unit="sigma", min=0.0),
-    Param("imu_latency_s", -1.0, "IMU output delay predicted across (-1 = one sample at the crane's imu.rate)",
+    Param("imu_latency_s", -1.0, "IMU output delay predicted across (negative = one sample at the crane's imu.rate)",
           unit="s", min=-1.0, max=1.0),
     Param("imu_timeout_s", 0.2, "IMU silence before the estimate is invalid", unit="s", min=0.0,
           min_inclusive=False),
