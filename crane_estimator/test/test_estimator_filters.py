@@ -131,3 +131,23 @@ def test_pendulum_jacobian_matches_finite_differences():
         xm[:, j] -= h
         d = (f._accel(xp, a) - f._accel(xm, a)) / (2 * h)
         assert A[:, 1, j] == pytest.approx(d, rel=1e-6, abs=1e-9)
+
+
+def test_quantized_lagging_velocity_drive(tmp_path, monkeypatch):
+    """A velocity drive with a 0.1 s lag and a 10-step speed quantizer ([kress]'s N:1 discretisation): the
+    commanded 0.285 m/s is neither the speed (0.3 m/s after the quantizer) nor the acceleration profile the
+    trolley follows; the encoder-tracked acceleration keeps the EKF within the static bounds."""
+    from pathlib import Path
+
+    from crane_description import load
+
+    text = Path(load("hoang_lab").path).read_text().replace("name: hoang_lab\n", "name: hoang_lab_quantized\n").replace(
+        "drive: {kind: force}", "drive: {kind: velocity, time_constant: 0.1, speed_steps: 10}")
+    (tmp_path / "hoang_lab_quantized.yaml").write_text(text)
+    monkeypatch.setenv("CRANE_DESCRIPTION_PATH", str(tmp_path))
+    rec = record(Scenario("hoang_lab_quantized", duration=15.0, moves=(Move(0.5, 4.0, 0.57, 0.0),)))
+    v = rec.truth["trolley_velocity"]
+    assert abs(v.max() - 0.3) < 0.01  # quantized, not the commanded 0.285 m/s
+    e = errors(rec, run_estimator(rec, config_for_crane(rec.crane, method="pendulum")), "p", after=2.0)
+    assert e.angle_rmse <= 0.05 * DEG, f"{e.angle_rmse / DEG:.4f} deg"
+    assert e.rate_rmse <= 0.2 * DEG, f"{e.rate_rmse / DEG:.4f} deg/s"
