@@ -11,8 +11,8 @@ header.stamp = t_k. Laws that use the sway wait for the estimate that belongs to
 step's IMU samples before joint_states, so the estimate with the newest IMU stamp ≤ t_k (the IMU grid point
 floor(t_k·rate)/rate) must have arrived; it is waited for at most ``lockstep_sway_wait_s`` of wall clock, then
 the step is answered with the latest estimate (counted). Old stamps (the transient-local history) are not
-answered. Watchdog: in lockstep the sway age is measured in sim time (t_k − estimate stamp); joint_states
-silence in wall-clock time. ``mode:=realtime``: a step runs on each sway estimate (at most one per half control
+answered. Watchdog: in lockstep the sway age is measured in sim time (t_k − estimate stamp) and joint_states
+silence is not a fault (the plant waits for the answer); in realtime both ages are wall-clock time. ``mode:=realtime``: a step runs on each sway estimate (at most one per half control
 period) and on a timer when estimates stop; the cmd stamp is the estimate's IMU stamp.
 """
 from __future__ import annotations
@@ -172,7 +172,9 @@ class ControllerNode(Node):
                 and now - self.last_step_wall > 0.25 and now - self.meas_wall > 0.25 and not self.resent):
             self.cmd_pub.publish(self.last_cmd)  # the same answer again, in case the first was lost while matching
             self.resent = True
-        if self.meas is not None and now - self.meas_wall > self.p["state_timeout_s"]:
+        # realtime only: in lockstep the plant cannot move without our answer, so a silent (or CPU-starved) sim
+        # is waited for, not a fault
+        if not self.lockstep and self.meas is not None and now - self.meas_wall > self.p["state_timeout_s"]:
             if self.core.state != FAULT or not self.core.message.startswith("joint_states"):
                 why = f"joint_states older than {self.p['state_timeout_s']} s"
                 self.get_logger().error(f"watchdog: {why}; commanding zero velocity")

@@ -23,7 +23,7 @@ PARAMS = ParamTable("controller_node", "anti-sway controller: control laws, supe
     Param("smc_ks", 2.0, "SMC switching gain k_s", unit="N", min=0.0),
     Param("smc_c", 100.0, "SMC boundary-layer slope c of tanh(c s) (eq. 30)", unit="s/m", min=0.0),
     Param("soft_limit_margin", 0.05, "rail soft limits: stop this far inside the rail ends", unit="m", min=0.0),
-    Param("state_timeout_s", 0.5, "joint_states silence (wall clock) before FAULT", unit="s", min=0.0,
+    Param("state_timeout_s", 0.5, "realtime: joint_states silence (wall clock) before FAULT", unit="s", min=0.0,
           min_inclusive=False),
     Param("sway_timeout_s", 0.3, "sway estimate age before a controlled stop (sim time in lockstep)", unit="s",
           min=0.0, min_inclusive=False),

@@ -26,7 +26,10 @@ def stack(harness, ros):
     harness.start("crane_sim", "sim_node", params={"crane": CRANE, "control_period": 0.01, "seed": 1})
     harness.start("crane_estimator", "estimator_node", params={"crane": CRANE, "method": "pendulum"})
     harness.start("crane_planner", "planner_node", params={"crane": CRANE})
-    harness.start("crane_controller", "controller_node", params={"crane": CRANE})
+    # sim_node also serves /crane/stop (stop stepping): the controller's controlled stop is remapped here so the
+    # test reaches it (the name collision is reported to the lead)
+    harness.start("crane_controller", "controller_node", "--ros-args", "-r", "stop:=controller/stop",
+                  params={"crane": CRANE})
     qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
     status = ros.collect(ControllerStatus, "/crane/controller/status", 1000)
     truth = ros.collect(CraneState, "/crane/state_truth", qos)
@@ -151,3 +154,37 @@ def test_preempting_goal_replaces_the_running_one(ros, stack):
     assert second.accepted
     assert "preempted" in _result(ros, first).result.message
     assert _result(ros, second).result.success
+
+
+def test_stop_service_stops_a_move_and_aborts_the_goal(ros, stack):
+    from std_srvs.srv import Trigger
+
+    client, status, truth = stack
+    stop = ros.wait_for_service(Trigger, "/crane/controller/stop", timeout_s=20)
+    gh = _send(ros, client, ExecuteMove.Goal(method="zvd", goal_trolley=3.0))
+    assert gh.accepted
+    ros.spin_until(lambda: abs(truth[-1].trolley_velocity) > 0.2, 30, "the trolley moving")
+    n0 = len(status)
+    r = ros.call(stop, Trigger.Request())
+    assert r.success, r.message
+    res = _result(ros, gh, 60)
+    assert res.status == 6 and "stopped by the stop service" in res.result.message
+    msgs = [s.message for s in status[n0:] if s.state == ControllerStatus.STATE_STOPPING]
+    assert msgs and msgs[0] == "stopped by the stop service"
+    ros.spin_until(lambda: status[-1].state == ControllerStatus.STATE_IDLE, 20, "idle after the stop")
+
+
+def test_reference_published_by_the_planner_is_tracked_when_idle(ros, stack):
+    """plan_move with publish=true puts the plan on `reference`; the idle controller executes it."""
+    from crane_msgs.srv import PlanMove
+
+    _, status, truth = stack
+    ros.spin_until(lambda: status[-1].state == ControllerStatus.STATE_IDLE, 30, "idle")
+    plan = ros.wait_for_service(PlanMove, "/crane/plan_move", timeout_s=20)
+    req = PlanMove.Request(method="zvd", goal_trolley=1.0, use_start=True, start_trolley=truth[-1].trolley,
+                           publish=True)
+    res = ros.call(plan, req)
+    assert res.success, res.message
+    ros.spin_until(lambda: status[-1].state == ControllerStatus.STATE_TRACKING, 20, "tracking the reference")
+    ros.spin_until(lambda: abs(truth[-1].trolley - 1.0) < 0.005 and abs(truth[-1].trolley_velocity) < 0.005,
+                   90, "the trolley at 1.0 m")
