@@ -140,6 +140,22 @@ def test_silence_invalidates_then_recovers(ros, node):
     ros.spin_until(lambda: "estimate invalid" in proc.log(), 10, "the timeout warning in the log")
 
 
+def test_wall_clock_timeout(harness, ros):
+    """wall_timeout:=true: with no joint_states at all, IMU silence on the wall clock invalidates the estimate."""
+    proc = harness.start("crane_estimator", "estimator_node", "--ros-args", "-r", "__ns:=/wall", params={
+        "crane": "hoang_lab", "wall_timeout": True, "imu_timeout_s": 0.3, "converge_time_s": 0.1}, name="wall")
+    sway = ros.collect(SwayEstimate, "/wall/sway", 1000)
+    pub = ros.node.create_publisher(Imu, "/wall/hook/imu", 1000)
+    ros.spin_until(lambda: pub.get_subscription_count() > 0, 30, "the second estimator_node")
+    for k in range(60):
+        pub.publish(_imu(10.0 + k * DT))
+    ros.spin_until(lambda: len(sway) >= 60, 20, "60 estimates")
+    assert sway[59].valid
+    ros.spin_until(lambda: any("no imu" in m.status for m in sway[60:]), 20, "the wall-clock timeout")
+    bad = next(m for m in sway[60:] if "no imu" in m.status)
+    assert not bad.valid and proc.alive()
+
+
 def test_invalid_parameter_exits_2(harness):
     for params, name in (({"method": "kalman"}, "method"), ({"imu_timeout_s": -1.0}, "imu_timeout_s"),
                          ({"crane": "no_such_crane"}, "crane")):
