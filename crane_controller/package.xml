@@ -20,7 +20,6 @@
   <exec_depend>crane_sim</exec_depend>
   <exec_depend>crane_planner</exec_depend>
   <exec_depend>crane_estimator</exec_depend>
-  <test_depend>crane_bringup</test_depend>
   <test_depend>python3-pytest</test_depend>
   <export>
     <build_type>ament_python</build_type>
