@@ -57,7 +57,8 @@ def swing_rotation(a, b) -> sp.Matrix:
 
 
 def planar() -> ModelSpec:
-    """Trolley + point-mass pendulum, fixed rope, force on the trolley, viscous trolley damping ([hoang2014] eqs 1-2)."""
+    """Trolley + point-mass pendulum, fixed rope, force on the trolley, viscous trolley damping ([hoang2014] eqs
+    1-2)."""
     q, qd = _coords("trolley", "sway_x")
     m_t, m_p, l, c_x, g = p = _params("m_t m_p l c_x g")
     x, th = q
@@ -84,7 +85,8 @@ def planar_hoist() -> ModelSpec:
 
 def gantry_3d(twist: bool = False) -> ModelSpec:
     """Travel (bridge), trolley, hoist and two swing angles of a rigid payload ([alfares] eqs 1-2 energies); with
-    ``twist`` an extra coordinate rotates the payload about the rope against the twist stiffness Q ([alfares]'s Q phi)."""
+    ``twist`` an extra coordinate rotates the payload about the rope against the twist stiffness Q ([alfares]'s Q
+    phi)."""
     names = ("trolley", "bridge", "hoist", "swing_x", "swing_y") + (("twist",) if twist else ())
     q, qd = _coords(*names)
     m_t, m_b, m_h, m_p, I_t, I_a, Q, c_x, c_y, c_l, g = p = _params("m_t m_b m_h m_p I_t I_a Q c_x c_y c_l g")

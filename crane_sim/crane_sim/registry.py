@@ -8,7 +8,8 @@
 | double_pendulum | trolley, bridge, swing_x, swing_y, load_swing_x, load_swing_y | [imu2020] eqs 10-13 |
 
 Parameter values come from the :class:`crane_description.Crane` (documented per model in
-docs/methods.md, crane_sim plant models section); ``overrides`` replaces any by its symbol name (see :mod:`crane_sim.model_specs`).
+docs/methods.md, crane_sim plant models section); ``overrides`` replaces any by its symbol name (see
+:mod:`crane_sim.model_specs`).
 Axes the crane does not have (e.g. the bridge of a lab crane in gantry_3d) are locked (zero acceleration).
 """
 from __future__ import annotations

@@ -78,7 +78,8 @@ TABLE1_HOANG2014 = (
 
 
 def staircase_move(a, tau, p_d: float = 4.0, v_max: float = 0.5, dt: float = 1e-3):
-    """[hoang2014] eqs (14), (28): accelerate with the staircase, cruise τ_c, decelerate with the mirror x''(T_f - t)."""
+    """[hoang2014] eqs (14), (28): accelerate with the staircase, cruise τ_c, decelerate with the mirror x''(T_f -
+    t)."""
     a, tau = np.asarray(a, float), np.asarray(tau, float)
     tn = float(tau[-1])
     x_tn = float(np.sum(a * (tn - tau) ** 2) / 2.0)

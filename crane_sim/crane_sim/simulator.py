@@ -6,7 +6,8 @@ Commands (crane_msgs/AxisCommand modes), per axis:
 - ``force`` [N]: applied directly to the axis, clipped to ±max_force (the plant's force input);
 - ``acceleration`` [m/s²]: prescribed axis acceleration (kinematic input), clipped to ±max_acceleration;
 - ``velocity`` [m/s]: through the axis's drive model from crane_description (``drive.kind``: ``velocity`` →
-  lag + acceleration limit + N:1 speed quantizer ([imu2020], [kress]); ``induction_motor`` → flux model with speed control
+  lag + acceleration limit + N:1 speed quantizer ([imu2020], [kress]); ``induction_motor`` → flux model with speed
+  control
   ([alfares]); ``force`` → the ideal velocity drive with the axis's acceleration limit).
 
 Axes without a command keep their last one (initially: zero velocity for travel axes, a braked hoist).
