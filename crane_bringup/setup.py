@@ -13,6 +13,7 @@ EXECUTABLES = {
     "run_scenario": "crane_bringup.run_scenario:main",
     "demo": "crane_bringup.demo:main",
     "reproduce_all": "crane_bringup.reproduce_all:main",
+    "play": "crane_bringup.play:main",
 }
 
 setup(

@@ -91,8 +91,6 @@ class BagWriter:
         self.run_info = dict(run_info or {})
         self._last_flush = time.monotonic()
         self._closed = False
-        if self.run_info:
-            self._writer.add_metadata(RUN_INFO, {k: _text(v) for k, v in self.run_info.items()})
         self._write_metadata()
 
     # ---- topics and messages ----------------------------------------------------------------------------
@@ -135,11 +133,18 @@ class BagWriter:
     def counts(self) -> dict[str, int]:
         return {name: t.count for name, t in self.topics.items()}
 
+    def set_run_info(self, run_info: dict) -> None:
+        """Replace the run information (stored at the next flush in metadata.yaml, at close in the MCAP)."""
+        self.run_info = dict(run_info)
+        self._write_metadata()
+
     def close(self) -> None:
-        """Write the summary (index, statistics) and the final metadata.yaml."""
+        """Write the run information, the summary (index, statistics) and the final metadata.yaml."""
         if self._closed:
             return
         self._closed = True
+        if self.run_info:
+            self._writer.add_metadata(RUN_INFO, {k: _text(v) for k, v in self.run_info.items()})
         self._writer.finish()
         self._stream.flush()
         os.fsync(self._stream.fileno())
@@ -270,6 +275,15 @@ def bag_info(path: str | os.PathLike) -> BagInfo:
                       or {})
             if RUN_INFO in custom:
                 info.run_info = json.loads(custom[RUN_INFO])
+    if summary is not None and summary.statistics is not None:
+        for cid, ch in summary.channels.items():
+            n = summary.statistics.channel_message_counts.get(cid, 0)
+            if not n:
+                continue  # a topic that was subscribed but got nothing: as a streamed count would see it
+            info.counts[ch.topic] = n
+            schema = summary.schemas.get(ch.schema_id)
+            info.types[ch.topic] = schema.name if schema else ""
+        return info
     for m in iter_messages(path):
         info.counts[m.topic] = info.counts.get(m.topic, 0) + 1
         info.types[m.topic] = m.msgtype

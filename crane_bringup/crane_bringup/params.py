@@ -21,7 +21,7 @@ RECORD_PARAMS = ParamTable("recorder", "record topics into a rosbag2 directory (
     Param("discovery_period_s", 0.2, "how often new topics are looked for", unit="s", min=0.0,
           min_inclusive=False),
     Param("run_info", "", "JSON object stored in the bag (MCAP metadata 'crane_run' and custom_data): scenario, "
-                          "run, method, goal..."),
+                          "run, method, goal...; may be set while recording (ros2 param set)", read_only=False),
 ])
 
 PLAY_PARAMS = ParamTable("player", "republish a recorded bag with its timing (or a rate factor)", [

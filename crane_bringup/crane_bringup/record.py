@@ -72,8 +72,25 @@ class RecorderNode(Node):
         for sig in (signal.SIGINT, signal.SIGTERM):
             signal.signal(sig, self._on_signal)
         self.create_timer(0.05, self._check_stop)
+        self.add_on_set_parameters_callback(self._on_set_parameters)
         self.get_logger().info(f"recording into {Path(output).resolve()}")
         self._discover()
+
+    def _on_set_parameters(self, params):
+        from rcl_interfaces.msg import SetParametersResult
+
+        for prm in params:
+            if prm.name != "run_info":
+                return SetParametersResult(successful=False, reason=f"{prm.name} is read-only")
+            try:
+                info = json.loads(prm.value) if prm.value else {}
+            except (json.JSONDecodeError, TypeError) as exc:
+                return SetParametersResult(successful=False, reason=f"run_info: not JSON: {exc}")
+            if not isinstance(info, dict):
+                return SetParametersResult(successful=False, reason="run_info: must be a JSON object")
+            if not self._closed:
+                self.bag.set_run_info(info)
+        return SetParametersResult(successful=True)
 
     def _on_signal(self, signum, frame) -> None:
         self._stop_signal = signum

@@ -32,6 +32,7 @@ class RunResult:
     message: str = ""
     wall_s: float = 0.0
     sim_s: float = 0.0
+    loop_wall_s: float = 0.0  # wall time from goal acceptance to the end of the residual window
     failed_node: str = ""
     log_tail: str = ""
     action: dict = field(default_factory=dict)
@@ -60,6 +61,21 @@ def _wait(ros, harness: Harness, pred, timeout_s: float, what: str, node: str) -
     raise NodeFailure(node, f"timed out after {timeout_s:.0f} s waiting for {what}", proc.tail(30) if proc else "")
 
 
+def _set_run_info(ros, harness: Harness, info: dict, timeout_s: float) -> None:
+    """Give the recorder the run information once the plan is known (its ``run_info`` parameter)."""
+    from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+    from rcl_interfaces.srv import SetParameters
+
+    client = ros.node.create_client(SetParameters, "/recorder/set_parameters")
+    _wait(ros, harness, client.service_is_ready, timeout_s, "its set_parameters service", "record")
+    req = SetParameters.Request(parameters=[Parameter(name="run_info", value=ParameterValue(
+        type=ParameterType.PARAMETER_STRING, string_value=json.dumps(info)))])
+    fut = client.call_async(req)
+    _wait(ros, harness, fut.done, timeout_s, "run_info to be accepted", "record")
+    if not fut.result().results[0].successful:
+        raise NodeFailure("record", f"refused run_info: {fut.result().results[0].reason}")
+
+
 def _stamp_s(msg) -> float:
     return msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
 
@@ -81,8 +97,6 @@ def run_one(spec: RunSpec, bag_dir: str, domain: int, log_dir: str, startup_time
         if spec.estimator != "none":
             harness.start("crane_estimator", "estimator_node", params=stack.estimator_params(spec),
                           name="estimator_node")
-        harness.start("crane_controller", "controller_node", params=stack.controller_params(spec),
-                      name="controller_node")
         ros = RosProbe(domain, name="run_scenario")
         _execute(spec, harness, ros, res, startup_timeout_s, kill_after_s, kill_node)
         recorder = next((p for p in harness.procs if p.name == "record"), None)
@@ -126,11 +140,25 @@ def _execute(spec: RunSpec, harness: Harness, ros, res: RunResult, startup_timeo
     plan_client = ros.node.create_client(PlanMove, "/crane/plan_move")
     action = ActionClient(ros.node, ExecuteMove, "/crane/execute_move")
     _wait(ros, harness, lambda: bool(joints), startup_timeout_s, "joint_states", "sim_node")
-    _wait(ros, harness, plan_client.service_is_ready, startup_timeout_s, "the plan_move service", "planner_node")
-    _wait(ros, harness, action.server_is_ready, startup_timeout_s, "the execute_move action", "controller_node")
     if spec.estimator != "none":
         _wait(ros, harness, lambda: ros.node.count_publishers("/crane/sway") > 0, startup_timeout_s,
               "its sway publisher", "estimator_node")
+    # the recorder joins before anything steps (the sim holds t = 0 until the controller answers), so the bag
+    # has every IMU sample and state from the start: replaying it re-estimates the run exactly
+    rec = harness.start("crane_bringup", "record", params=stack.recorder_params(spec, res.bag), name="record")
+    first = ["/crane/state_truth", "/crane/joint_states", "/crane/hook/imu"] + \
+        (["/crane/sway"] if spec.estimator != "none" else [])
+
+    def recording(topics) -> bool:
+        return all(any(i.node_name == "recorder" for i in ros.node.get_subscriptions_info_by_topic(t))
+                   for t in topics)
+    _wait(ros, harness, lambda: recording(first), startup_timeout_s, "its subscriptions", "record")
+    harness.start("crane_controller", "controller_node", params=stack.controller_params(spec),
+                  name="controller_node")
+    _wait(ros, harness, plan_client.service_is_ready, startup_timeout_s, "the plan_move service", "planner_node")
+    _wait(ros, harness, action.server_is_ready, startup_timeout_s, "the execute_move action", "controller_node")
+    _wait(ros, harness, lambda: recording(["/crane/cmd", "/crane/controller/status"]), startup_timeout_s,
+          "its cmd subscription", "record")
     start = float(joints[-1].position[list(joints[-1].name).index("trolley")])
     m = spec.move
     goal = m.goal if m.goal is not None else start + m.distance
@@ -159,15 +187,7 @@ def _execute(spec: RunSpec, harness: Harness, ros, res: RunResult, startup_timeo
                  "rigid_body_time": plan.rigid_body_time, "design_frequency": plan.design_frequency,
                  "predicted_residual_sway": plan.predicted_residual_sway,
                  "predicted_max_sway": plan.predicted_max_sway})
-    rec_params = stack.recorder_params(spec, res.bag)
-    rec_params["run_info"] = json.dumps(info)
-    rec = harness.start("crane_bringup", "record", params=rec_params, name="record")
-    need = ["/crane/state_truth", "/crane/joint_states", "/crane/cmd"]
-
-    def recording() -> bool:
-        return all(any(i.node_name == "recorder" for i in ros.node.get_subscriptions_info_by_topic(t))
-                   for t in need)
-    _wait(ros, harness, recording, startup_timeout_s, "its subscriptions", "record")
+    _set_run_info(ros, harness, info, startup_timeout_s)
 
     goal_msg = ExecuteMove.Goal(trajectory=plan.trajectory, position_tolerance=m.position_tolerance)
     goal_msg.reference.method = plan.method
@@ -192,6 +212,8 @@ def _execute(spec: RunSpec, harness: Harness, ros, res: RunResult, startup_timeo
                           next(p for p in harness.procs if p.name == "controller_node").tail(30))
     t_move = time.monotonic()
     t_accept_sim = _stamp_s(joints[-1])
+    info["move_start"] = t_accept_sim  # the controller starts the plan at its next step
+    _set_run_info(ros, harness, info, startup_timeout_s)
     rf = handle.get_result_async()
     wall_budget = 60.0 + 10.0 * (plan.duration + extra)
     while not rf.done():
@@ -215,7 +237,8 @@ def _execute(spec: RunSpec, harness: Harness, ros, res: RunResult, startup_timeo
           f"sim time {t_needed:.1f} s (the residual window)", "sim_node")
     res.action = {"success": r.success, "message": r.message, "final_position_error": r.final_position_error,
                   "residual_sway": r.residual_sway, "move_time": r.move_time}
-    res.sim_s = plan.duration + extra
+    res.loop_wall_s = time.monotonic() - t_move
+    res.sim_s = _stamp_s(joints[-1]) - t_accept_sim
     res.ok = True
     res.message = r.message
     _check(harness)

@@ -90,8 +90,8 @@ def test_sigterm_finalizes_a_bag_with_every_published_message(harness, ros, sim,
     assert info.counts["/crane/hook/imu"] >= len(imu) - imu_before > 0
     # metadata.yaml agrees with the file
     meta = __import__("yaml").safe_load((out / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
-    assert {t["topic_metadata"]["name"]: t["message_count"] for t in meta["topics_with_message_count"]} \
-        == info.counts
+    assert {t["topic_metadata"]["name"]: t["message_count"] for t in meta["topics_with_message_count"]
+            if t["message_count"]} == info.counts
 
     # rosbags reads it with its own Jazzy type store + the message definitions stored in the bag
     from rosbags.highlevel import AnyReader

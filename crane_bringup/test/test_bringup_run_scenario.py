@@ -91,3 +91,40 @@ def test_a_killed_node_is_named_and_the_partial_bag_is_readable(harness, tmp_pat
     info = bagio.bag_info(bag)
     assert info.counts.get("/crane/state_truth", 0) > 10
     load_run(bag)  # the partial run still loads for compare
+
+
+def test_replaying_imu_and_joints_into_a_fresh_estimator_reproduces_the_estimates(harness, ros, scenario_run):
+    from crane_msgs.msg import SwayEstimate
+
+    from crane_bringup import msgdefs
+    from crane_bringup.scenario import load_scenario
+    from crane_bringup.stack import estimator_params
+
+    tmp, out = scenario_run
+    assert out.returncode == 0
+    bag = tmp / "bags" / "zvd"
+    recorded = {}
+    for m in bagio.iter_messages(bag, ["/crane/sway"]):
+        s = msgdefs.deserialize(m.data, m.msgtype)
+        recorded[(s.header.stamp.sec, s.header.stamp.nanosec)] = (s.sway_x, s.sway_x_rate)
+    assert len(recorded) > 500
+    (tmp / "accept.yaml").write_text(SCENARIO)
+    spec = next(r for r in load_scenario(tmp / "accept.yaml").runs if r.name == "zvd")
+    replay = ros.collect(SwayEstimate, "/crane/sway", 1000)
+    est = harness.start("crane_estimator", "estimator_node", params=estimator_params(spec))
+    ros.spin_until(lambda: ros.node.count_publishers("/crane/sway") > 0, 60, "the estimator")
+    player = harness.start("crane_bringup", "play", params={
+        "bag": str(bag), "topics": "/crane/hook/imu,/crane/joint_states", "rate": 1.0,
+        "wait_for_subscribers": 1, "wait_timeout_s": 30.0})
+    ros.spin_until(lambda: not player.alive(), 120, "the player to finish")
+    assert player.popen.returncode == 0, player.tail()
+    ros.spin_until(lambda: len(replay) >= 0.99 * len(recorded), 30, "the re-estimates")
+    harness.stop(est)
+    got = {(s.header.stamp.sec, s.header.stamp.nanosec): (s.sway_x, s.sway_x_rate) for s in replay}
+    common = set(recorded) & set(got)
+    assert len(common) >= 0.99 * len(recorded), (len(common), len(recorded))
+    diffs = sorted((k, max(abs(a - b) for a, b in zip(recorded[k], got[k]))) for k in common)
+    bad = [(k, d) for k, d in diffs if d > 1e-6]
+    assert not bad, f"{len(bad)} of {len(diffs)} estimates differ by more than 1e-6 rad; first at t = " \
+        f"{bad[0][0][0] + bad[0][0][1] * 1e-9:.3f} s ({bad[0][1]:.3g}), worst {max(d for _, d in bad):.3g}"
+
