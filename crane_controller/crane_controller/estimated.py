@@ -10,10 +10,12 @@ class EstimatorSway:
     returned as they are, ``valid`` says whether the last one was valid."""
 
     def __init__(self, crane, method: str = "pendulum") -> None:
-        from crane_estimator.core import Estimator, config_for_crane, with_method
+        import dataclasses
+
+        from crane_estimator.core import Estimator, config_for_crane
 
         cfg = config_for_crane(crane)
-        self.est = Estimator(with_method(cfg, method) if method != cfg.method else cfg)
+        self.est = Estimator(cfg if method == cfg.method else dataclasses.replace(cfg, method=method))
         self.frame = crane.imu.frame_id
         self.last = None
 

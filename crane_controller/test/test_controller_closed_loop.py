@@ -119,3 +119,25 @@ def test_invalid_reference_is_rejected_naming_it(change, message):
     t = change.pop("t", [0.0, 1.0])
     with pytest.raises(reference.ReferenceError, match=message.replace("(", r"\(")):
         reference.from_arrays(t, {"trolley": {"position": [0.0, 1.0], **change}}, CRANE)
+
+
+def test_two_axis_double_pendulum_move_with_design2_and_notch():
+    """industrial_overhead_5t (hook + load): a ZVD trolley + bridge move with the rope 20 % longer than designed;
+    the plan's feedforward plus the design-2 + notch feedback on both axes (estimator sway) leaves less residual
+    than the plan alone and ends both axes at their goals."""
+    c = load("industrial_overhead_5t")
+    p = plan(PlanRequest(method="zvd", goal={"trolley": 4.0, "bridge": 6.0}, start={"trolley": 1.0, "bridge": 2.0},
+                         rope_length=2.81), c)
+    res = {}
+    for law in ("feedforward", "partial_state"):
+        sim = CraneSimulator(SimConfig(crane="industrial_overhead_5t", control_period=0.01, rope_length=2.81 * 1.2))
+        sim.reset({"trolley": 1.0, "bridge": 2.0})
+        ctl = Controller(c, ControllerConfig(law=law))
+        assert law == "feedforward" or (ctl.gains.design == "design2" and ctl.gains.notch is not None)
+        period = 2 * math.pi / ctl.model_frequency
+        tr = closed_loop.run(sim, ctl, p.duration + 3 * period + 0.2, reference.from_plan(p, c),
+                             sway_source=EstimatorSway(c))
+        w = tr.window(p.duration, p.duration + 3 * period)
+        res[law] = float(np.hypot(tr.sway_x[w], tr.sway_y[w]).max())
+        assert abs(tr.trolley[-1] - 4.0) < 0.005 and abs(tr.bridge[-1] - 6.0) < 0.005
+    assert res["partial_state"] < 0.75 * res["feedforward"]
