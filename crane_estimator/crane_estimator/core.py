@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 from collections import Counter
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
 from crane_description import Crane
@@ -241,6 +241,3 @@ class Estimator:
     def reset_stats(self) -> None:
         self.nis_sum, self.nis_n = 0.0, 0
 
-
-def with_method(cfg: EstimatorConfig, method: str) -> EstimatorConfig:
-    return replace(cfg, method=method)
