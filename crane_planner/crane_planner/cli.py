@@ -143,6 +143,8 @@ def plan_from_response(res) -> dict:
     return {"method": res.method, "duration": res.duration, "rigid_body_time": res.rigid_body_time,
             "predicted_max_sway": res.predicted_max_sway, "predicted_residual_sway": res.predicted_residual_sway,
             "design_frequency": res.design_frequency, "message": res.message,
+            **{k: getattr(res, k) for k in ("predicted_load_max_sway", "predicted_load_residual_sway",
+                                            "nonlinear_max_sway", "nonlinear_residual_sway") if hasattr(res, k)},
             "joint_names": list(res.trajectory.joint_names), "points": len(res.trajectory.points)}
 
 
@@ -220,7 +222,13 @@ def plan_move_main(argv: list[str] | None = None) -> int:
                       f"ratio {res.duration / res.rigid_body_time:.3f})\n"
                       f"  predicted max sway {math.degrees(res.predicted_max_sway):.4f} deg, residual "
                       f"{math.degrees(res.predicted_residual_sway):.6f} deg at {res.design_frequency:.4f} rad/s\n"
-                      f"  {len(res.trajectory.points)} points, joints {', '.join(res.trajectory.joint_names)}"
+                      + (f"  load: predicted max {math.degrees(res.predicted_load_max_sway):.4f} deg, residual "
+                         f"{math.degrees(res.predicted_load_residual_sway):.6f} deg\n"
+                         if getattr(res, "predicted_load_max_sway", 0.0) else "")
+                      + (f"  nonlinear model: max {math.degrees(res.nonlinear_max_sway):.4f} deg, residual "
+                         f"{math.degrees(res.nonlinear_residual_sway):.6f} deg\n"
+                         if getattr(res, "nonlinear_max_sway", 0.0) else "")
+                      + f"  {len(res.trajectory.points)} points, joints {', '.join(res.trajectory.joint_names)}"
                       + "".join(f"\n  note: {m}" for m in res.message.split("; ") if m))
         return 0
     finally:

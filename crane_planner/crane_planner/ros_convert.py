@@ -5,7 +5,6 @@ infinite values are passed on so that validation rejects them with a message nam
 """
 from __future__ import annotations
 
-import math
 from typing import Any, Mapping
 
 import numpy as np

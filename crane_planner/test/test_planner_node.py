@@ -51,6 +51,20 @@ def test_accepted_plan_is_published_on_reference(ros, client):
     assert len(box[-1].trajectory.points) == len(res.trajectory.points)
 
 
+def test_hook_and_load_and_nonlinear_predictions_in_the_response(ros, client):
+    req = _request(method="zvd", goal_trolley=4.0)
+    req.crane = "industrial_overhead_5t"
+    res = ros.call(client, req, timeout_s=30)
+    assert res.success, res.message
+    assert res.predicted_load_max_sway > res.predicted_max_sway > 0.0  # the load swings more than the hook
+    assert res.predicted_load_residual_sway < 1e-6
+    assert 0.0 < res.nonlinear_residual_sway < math.radians(0.05) and res.nonlinear_max_sway > 0.0
+    req.design_modes = "first"
+    first = ros.call(client, req, timeout_s=30)
+    assert first.success and first.duration < res.duration  # without the second-mode shaper
+    assert first.nonlinear_residual_sway > res.nonlinear_residual_sway
+
+
 def test_reference_is_latched_for_a_late_subscriber(ros, client):
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 

@@ -4,7 +4,6 @@ the same plan at half the physics step: every method of the table on every crane
 import math
 from pathlib import Path
 
-import numpy as np
 import pytest
 from crane_description import double_pendulum_modes, load
 from crane_sim.offline import run_acceleration_profile

@@ -1,6 +1,5 @@
 """Standard impulse shapers (literature sensitivity: ZV 15.64/30.9 %, ZVD 2.45/9.55 %, ZVDD 0.38/2.95 %,
 EI(V = 5 %) 2.43/5.03 % with a 5 % band 0.80–1.20) and the notch prefilter of [kress]."""
-import math
 
 import numpy as np
 import pytest
@@ -8,7 +7,7 @@ from crane_description import load
 
 from crane_planner.api import plan
 from crane_planner.methods.notch import length_factor_residual, notch_biquad, notch_response, filtered_steps
-from crane_planner.profiles import convolve, trapezoid
+from crane_planner.profiles import trapezoid
 from crane_planner.request import PlanRequest
 from crane_planner.shapers import SHAPER_NAMES, SHAPERS, build_shaper, residual_vibration
 
