@@ -19,6 +19,7 @@ from typing import Any, Callable
 
 import yaml
 
+from .cliutil import guard_pipe
 from .params import ParamTable
 
 #: ROS arguments that take a value (rcl's argument parser), and those that don't
@@ -165,7 +166,8 @@ def prepare_args(table: ParamTable, argv: list[str] | None = None, allow_extra: 
     ros_part = argv[argv.index("--ros-args"):] if "--ros-args" in argv else []
     before = argv[1:len(argv) - len(ros_part)]
     if not allow_extra and any(a in ("-h", "--help") for a in before):
-        print(table.help_text())
+        with guard_pipe():
+            print(table.help_text())
         raise SystemExit(0)
     try:
         return check_args(table, argv, allow_extra)
