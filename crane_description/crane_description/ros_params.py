@@ -212,12 +212,12 @@ def run_node(table: ParamTable, factory: Callable[[], Any], argv: list[str] | No
     rclpy.init(args=args)
     try:
         node = factory()
-    except (ValueError, TypeError, KeyError) as exc:
-        print(f"{table.node}: invalid parameter: {exc}", file=sys.stderr, flush=True)
-        rclpy.try_shutdown()
-        return 2
-    except Exception as exc:  # noqa: BLE001 - rclpy's parameter exceptions: name the problem, exit 2
-        if type(exc).__module__.startswith("rclpy"):
+    except Exception as exc:
+        if not rclpy.ok():  # SIGINT/SIGTERM while the node was being built: a clean stop, not a bad parameter
+            rclpy.try_shutdown()
+            return 0
+        # ValueError & co. from the parameter checks, and rclpy's parameter exceptions: name the problem, exit 2
+        if isinstance(exc, (ValueError, TypeError, KeyError)) or type(exc).__module__.startswith("rclpy"):
             print(f"{table.node}: invalid parameter: {exc}", file=sys.stderr, flush=True)
             rclpy.try_shutdown()
             return 2
