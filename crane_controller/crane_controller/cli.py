@@ -2,7 +2,7 @@
 the result (JSON lines). The client side of the action for machines without ros2cli.
 
     ./crane run crane_controller execute_move --goal 2.0 [--method zvd] [--bridge Y] [--tolerance 0.005]
-        [--max-velocity V] [--max-acceleration A] [--timeout 120] [--namespace /crane] [--cancel-after S]
+        [--max-velocity V] [--max-acceleration A] [--timeout 120] [--namespace /crane] [--cancel-after S] [--preempt]
 
 Exit 0 when the move succeeded, 1 when it ended without success (aborted, canceled), 2 on bad arguments or
 when no action server answers.
@@ -26,6 +26,7 @@ def _parser() -> argparse.ArgumentParser:
     ap.add_argument("--max-acceleration", type=float, default=0.0, help="[m/s^2] (0 = crane limit)")
     ap.add_argument("--timeout", type=float, default=120.0, help="[s] wall-clock wait for the result")
     ap.add_argument("--cancel-after", type=float, default=0.0, help="[s] cancel the goal after this (0 = never)")
+    ap.add_argument("--preempt", action="store_true", help="replace a move in progress")
     ap.add_argument("--namespace", default="/crane")
     return ap
 
@@ -52,6 +53,8 @@ def main(argv: list[str] | None = None) -> int:
             return 2
         goal = ExecuteMove.Goal(method=args.method, goal_trolley=args.goal, position_tolerance=args.tolerance,
                                 max_velocity=args.max_velocity, max_acceleration=args.max_acceleration)
+        if args.preempt:
+            goal.preempt = True
         if args.bridge is not None:
             goal.move_bridge, goal.goal_bridge = True, args.bridge
 

@@ -229,7 +229,7 @@ class ControllerNode(Node):
     # ---- execute_move ------------------------------------------------------------------------------------
     def _on_goal(self, goal) -> GoalResponse:
         busy = self.goal is not None or self.core.state in (TRACKING, STOPPING)
-        if busy and not getattr(goal, "preempt", False):
+        if busy and not goal.preempt:
             self.get_logger().warning("execute_move rejected: a move is active (send it with preempt to replace it)")
             return GoalResponse.REJECT
         if self.meas is None:

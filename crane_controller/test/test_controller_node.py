@@ -142,8 +142,6 @@ def test_goal_while_moving_is_rejected_and_cancel_stops_under_control(ros, stack
     assert abs(v[0][1]) > 0.1 and abs(v[-1][1]) < 0.05  # it was moving; at rest when the stop ends
 
 
-@pytest.mark.skipif(not hasattr(ExecuteMove.Goal(), "preempt"),
-                    reason="crane_msgs/action/ExecuteMove has no `preempt` field yet (requested from the lead)")
 def test_preempting_goal_replaces_the_running_one(ros, stack):
     client, status, truth = stack
     first = _send(ros, client, ExecuteMove.Goal(method="zvd", goal_trolley=3.0))
