@@ -250,8 +250,9 @@ class SimNode(Node):
 def main(argv: list[str] | None = None) -> int:
     """``sim_node``: strict parameters (``--help``, unknown names exit 2), clean SIGINT/SIGTERM.
 
-    SingleThreadedExecutor: with rclpy.experimental.EventsExecutor's ``spin()`` (Jazzy wheels) the realtime
-    node published nothing a probe received and did not end on SIGTERM."""
+    SingleThreadedExecutor: rclpy.experimental.EventsExecutor's ``spin()`` (Jazzy wheels) fires no timers
+    (0 calls of a 50 Hz timer in 2 s; ``spin_once`` does fire them) and does not return after shutdown, so a
+    realtime sim_node never stepped and ignored SIGTERM."""
     return run_node(PARAMS, SimNode, argv, executor="single")
 
 
