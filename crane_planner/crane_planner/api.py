@@ -71,11 +71,21 @@ def plan(request: PlanRequest, crane: Crane) -> Plan:
         skip = nonlinear.cannot_simulate(p)
         if skip:
             raise PlanningError(f"refine_nonlinear: {skip}")
+        replan2 = None
+        if "shaper" in p.parameters and "hoist" not in p.axes and len(p.axes) == 1:
+            def replan2(s: float, d: float) -> Plan:
+                return plan_linear(request.with_changes(
+                    options={**opts, "frequency_scale": s, "decel_frequency_scale": d}), crane)
+
         refined, report = nonlinear.refine(replan, crane, p, request.sway_tolerance,
-                                           rope_length=design_rope_length(request, crane))
-        note = (f"refined on the nonlinear model: frequency scale {report['scale']:.5f}, residual amplitude "
+                                           rope_length=design_rope_length(request, crane), replan2=replan2)
+        note = (f"refined on the nonlinear model: frequency scale {report['scale']:.5f} (deceleration × "
+                f"{report.get('decel_scale', 1.0):.5f}), residual amplitude "
                 f"{math.degrees(report.get('nominal_amplitude', 0.0)):.4g}° -> "
                 f"{math.degrees(report.get('refined_amplitude', 0.0)):.4g}°"
+                + ("" if request.sway_tolerance is None or report["refined_residual"] <= request.sway_tolerance
+                   else f"; the tolerance {math.degrees(request.sway_tolerance):.4g}° is NOT met on the nonlinear "
+                        f"model ({math.degrees(report['refined_residual']):.4g}°)")
                 if "skipped" not in report else "nonlinear residual already within the tolerance")
         return replace(refined, parameters=dict(refined.parameters, nonlinear_refinement=report),
                        messages=refined.messages + (note,))

@@ -167,12 +167,16 @@ def _evaluate(replan: Callable[[float], Plan], crane: Crane, scales: np.ndarray,
 
 
 def refine(replan: Callable[[float], Plan], crane: Crane, base: Plan, tolerance: float | None = None,
-           span: float = 0.04, points: int = 7, rope_length: float | None = None) -> tuple[Plan, dict[str, Any]]:
+           span: float = 0.04, points: int = 7, rope_length: float | None = None,
+           replan2: Callable[[float, float], Plan] | None = None) -> tuple[Plan, dict[str, Any]]:
     """Re-design with frequency scale s (``replan(s)``) so the nonlinear residual is smallest: a coarse batch
     over [1 − span, 1 + span/4], a fine batch around its best, and the V-shaped minimum fitted through the
     best fine point's neighbours, each candidate judged by :func:`final_amplitudes` (one batched run to the end
     of the move). The winner is then simulated in full (:func:`simulate_plans`). Returns (plan with its
-    ``nonlinear`` predictions, refinement report)."""
+    ``nonlinear`` predictions, refinement report). With ``replan2(s, d)`` (shapers: the deceleration ramp
+    shaped at d × the acceleration's frequency) and a ``tolerance`` the scale alone does not meet, a local
+    3 × 7 search over (s, d), narrowed three times, follows.
+    """
     t0 = time.perf_counter()
     nominal_amp = float(final_amplitudes([base], crane, rope_length)[0])
     if tolerance is not None and nominal_amp <= tolerance:
@@ -203,8 +207,25 @@ def refine(replan: Callable[[float], Plan], crane: Crane, base: Plan, tolerance:
                 amp = float(final_amplitudes([p], crane, rope_length)[0])
                 if amp < best[0]:
                     best = (amp, float(s_star), p)
+    decel = 1.0
+    if replan2 is not None and tolerance is not None and best[0] > tolerance:
+        # second knob: the deceleration ramp's shaper frequency relative to the acceleration's (two timings
+        # can cancel a 2-D residual vector that one scale cannot)
+        s_best, d_best, width = best[1], 1.0, span / 2.0
+        for _ in range(3):
+            grid = [(float(a), float(b)) for a in s_best + step * np.linspace(-1.0, 1.0, 3)
+                    for b in d_best + width * np.linspace(-1.0, 1.0, 7)]
+            cands = [replan2(a, b) for a, b in grid]
+            r = final_amplitudes(cands, crane, rope_length)
+            evaluations += len(grid)
+            i = int(np.argmin(r))
+            if r[i] < best[0]:
+                best = (float(r[i]), grid[i][0], cands[i])
+                s_best, d_best = grid[i]
+            width, step = width / 3.0, step / 2.0
+        decel = d_best
     row = simulate_plans([best[2]], crane, rope_length=rope_length)[0]
-    report = {"scale": best[1], "evaluations": evaluations, "nominal_amplitude": nominal_amp,
+    report = {"scale": best[1], "decel_scale": decel, "evaluations": evaluations, "nominal_amplitude": nominal_amp,
               "refined_amplitude": best[0], "refined_residual": worst(row),
               "compute_ms": 1e3 * (time.perf_counter() - t0)}
     return replace(best[2], nonlinear=row), report
