@@ -4,6 +4,7 @@ the same plan at half the physics step: every method of the table on every crane
 import math
 from pathlib import Path
 
+import numpy as np
 import pytest
 from crane_description import double_pendulum_modes, load
 from crane_sim.offline import run_acceleration_profile
@@ -67,3 +68,19 @@ def test_refinement_lowers_the_nonlinear_residual():
     assert _independent(refined, crane)["residual_sway"] == pytest.approx(refined.nonlinear["residual_sway"],
                                                                         rel=0.02, abs=1e-4)
     assert refined.parameters["nonlinear_refinement"]["scale"] < 1.0  # the large-amplitude pendulum is slower
+
+
+@pytest.mark.parametrize("decel", [0.97, 1.03])
+def test_second_timing_knob_keeps_distance_and_limits(decel):
+    """The deceleration ramp shaped at another frequency: the mean-delay shift keeps the distance exact, and the
+    limits hold (positive impulses summing to 1); the linear residual is that of the detuned ramp only."""
+    crane = load("hoang_lab")
+    req = PlanRequest.move(3.0, method="zvd", v_max=0.5, a_max=0.5, predict_nonlinear=False)
+    p = plan(req.with_changes(options={"decel_frequency_scale": decel}), crane)
+    ax = p.axes["trolley"]
+    prof = ax.exact
+    from crane_planner.profiles import StepProfile
+    steps = StepProfile(np.asarray(prof["times"]), np.asarray(prof["increments"]))
+    assert steps.distance == pytest.approx(3.0, abs=1e-12) and abs(steps.final_velocity) < 1e-12
+    assert steps.max_velocity() <= 0.5 + 1e-12 and steps.max_acceleration <= 0.5 + 1e-12
+    assert 1e-5 < p.predicted_residual_sway < 0.05 * plan(req.with_changes(method="trapezoid"), crane).predicted_residual_sway
