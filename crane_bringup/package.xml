@@ -13,6 +13,7 @@
   <exec_depend>crane_estimator</exec_depend>
   <exec_depend>crane_controller</exec_depend>
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>ament_index_python</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
@@ -29,7 +30,7 @@
   <exec_depend>python3-mcap</exec_depend>
   <exec_depend>python3-mcap-ros2-support</exec_depend>
   <exec_depend>python3-rosbags</exec_depend>
-  <test_depend>python3-pytest</test_depend>
+  <exec_depend>python3-pytest</exec_depend>
   <export>
     <build_type>ament_python</build_type>
   </export>

@@ -109,16 +109,29 @@ def _unknown(path, where: str, got: dict, allowed: set) -> None:
                        f"; allowed: {', '.join(sorted(allowed))}")
 
 
+def scenario_dirs() -> list[Path]:
+    """The source folder (symlink install) and the installed share/crane_bringup/scenarios."""
+    dirs = [SCENARIO_DIR]
+    try:
+        from ament_index_python.packages import get_package_share_directory
+
+        dirs.append(Path(get_package_share_directory("crane_bringup")) / "scenarios")
+    except Exception:  # noqa: BLE001 - not installed through ament: the source folder only
+        pass
+    return [d for d in dirs if d.is_dir()]
+
+
 def find(name_or_path: str | os.PathLike) -> Path:
     """A scenario file by path, or by name in the package's scenarios/ folder (``demo`` -> scenarios/demo.yaml)."""
     p = Path(name_or_path)
     if p.is_file():
         return p
-    for cand in (SCENARIO_DIR / f"{name_or_path}.yaml", SCENARIO_DIR / str(name_or_path)):
-        if cand.is_file():
-            return cand
-    raise ScenarioError(f"{name_or_path}: no such scenario file (known: "
-                        f"{', '.join(sorted(f.stem for f in SCENARIO_DIR.glob('*.yaml')))})")
+    for d in scenario_dirs():
+        for cand in (d / f"{name_or_path}.yaml", d / str(name_or_path)):
+            if cand.is_file():
+                return cand
+    known = sorted({f.stem for d in scenario_dirs() for f in d.glob("*.yaml")})
+    raise ScenarioError(f"{name_or_path}: no such scenario file (known: {', '.join(known)})")
 
 
 def load_scenario(name_or_path: str | os.PathLike) -> Scenario:
