@@ -20,6 +20,7 @@
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-sympy</exec_depend>
   <!-- optional: a C compiler (cc) for the compiled backend; without one the numpy path runs -->
+  <test_depend>python3-cranebench</test_depend>  <!-- optional comparison plant (test skipped without it) -->
   <test_depend>python3-pytest</test_depend>
   <export>
     <build_type>ament_python</build_type>
