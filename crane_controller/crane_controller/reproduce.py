@@ -9,7 +9,7 @@ import numpy as np
 from crane_description import load
 from crane_description.reproduce import DERIVED, PRINTED, RECONSTRUCTED, Row, reproduce_main
 
-from . import identified, linear_models as lm, partial_state as ps, pole_placement, transport_001
+from . import identified, linear_models as lm, partial_state as ps, pole_placement, transport_alfares
 from .tracking import TABLE1, run_smc_table1_case
 
 WD_RANGE = np.r_[0.01, np.linspace(0.05, 1.8, 36)]
@@ -19,8 +19,8 @@ def _hoang_rows() -> list[Row]:
     runs = {name: run_smc_table1_case(name) for name in TABLE1}
     rows = [Row("[hoang2014] Sec. 5, eq. 29/30", f"SMC {name} max |e|", r.max_tracking_error, "m", 1e-3, DERIVED,
                 expected=0.0, why="acceptance bound |e| < 1 mm") for name, r in runs.items()]
-    notes = {"N1": (0.067, 0.005), "N5 ZV": (0.020, 0.003), "N3": (0.001, 0.003), "N5 ZVD": (0.001, 0.003)}
-    for name, (value, tol) in notes.items():
+    derived = {"N1": (0.067, 0.005), "N5 ZV": (0.020, 0.003), "N3": (0.001, 0.003), "N5 ZVD": (0.001, 0.003)}
+    for name, (value, tol) in derived.items():
         rows.append(Row("[hoang2014] Table 1 plans, closed loop", f"SMC {name} residual sway", 
                         math.degrees(runs[name].residual_sway), "deg", tol, DERIVED, expected=value,
                         why="full model (1)-(2), tanh(100 s); derived closed-loop value, not printed"))
@@ -53,7 +53,7 @@ def _imu_rows() -> list[Row]:
         Row("[imu2020] eq. 22", "without the notch mode 2 unstable at ωd = 1.8 (identified model; 1 = yes)",
             unstable, "-", 0.0, DERIVED, expected=1.0, why="the paper reports the second mode going unstable"),
         Row("[imu2020] Sec. 4", "ωd where the free real pole meets −ωd", wd_meet, "rad/s", 0.05, RECONSTRUCTED,
-            expected=1.81, why="reading-notes value on the identified model; ours on the crane's physical model"),
+            expected=1.81, why="derived value on the identified model; ours on the crane's physical model"),
     ]
     from crane_sim.simulator import CraneSimulator, SimConfig
 
@@ -86,9 +86,9 @@ def _alfares_rows() -> list[Row]:
     c = load("container_gantry_45t")
     g = pole_placement.design(c, (0.15, 0.3))
     err = max(float(np.min(np.abs(g.closed_loop_poles() - p))) for p in pole_placement.PAPER_POLES)
-    unc = transport_001.run(False)
-    unc_first = transport_001.run(False, duration=10.0, window=(0.0, 10.0))
-    ctl = transport_001.run(True)
+    unc = transport_alfares.run(False)
+    unc_first = transport_alfares.run(False, duration=10.0, window=(0.0, 10.0))
+    ctl = transport_alfares.run(True)
     return [
         Row("[alfares] Sec. 5.1", "rank-1 feedback: placed-pole error", err, "1/s", 1e-6, DERIVED, expected=0.0,
             why="place_poles on (A, B Z)"),

@@ -97,7 +97,7 @@ def test_design1_on_the_full_model_is_unstable_at_low_bandwidth(model):
 def test_free_real_pole_meets_minus_omega_d_near_1_8(model):
     notch = ps.second_mode_notch(model)
     wd = ps.free_pole_meets_omega_d(model, notch)
-    assert wd == pytest.approx(1.81, abs=0.05)  # reading notes [D]: ≈ 1.81 rad/s
+    assert wd == pytest.approx(1.81, abs=0.05)  # derived on the identified model: ≈ 1.81 rad/s
     assert ps.free_real_pole(model, wd - 0.1, notch) < -(wd - 0.1)  # left of −ω_d before, right after
     assert ps.free_real_pole(model, wd + 0.02, notch) > -(wd + 0.02)
 

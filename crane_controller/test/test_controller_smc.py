@@ -30,7 +30,7 @@ def test_smc_tracks_every_table1_plan(table1):
 def test_residual_sway_ordering_and_values(table1):
     res = {k: math.degrees(v.residual_sway) for k, v in table1.items()}
     assert max(res["N3"], res["N5 ZVD"]) < min(res["N1"], res["N5 ZV"])
-    # closed-loop values of the reading notes (tanh(100 s)): 0.067 N1, 0.020 N5 ZV, ~0.001 N3/N5 ZVD
+    # derived closed-loop values (full model, tanh(100 s)): 0.067 N1, 0.020 N5 ZV, ~0.001 N3/N5 ZVD
     assert res["N1"] == pytest.approx(0.067, abs=0.005)
     assert res["N5 ZV"] == pytest.approx(0.020, abs=0.003)
     assert res["N3"] < 0.004 and res["N5 ZVD"] < 0.004
