@@ -23,7 +23,6 @@ normalized residual = residual amplitude (half peak-to-peak) / θ_ss.
 """
 from __future__ import annotations
 
-import math
 from typing import Sequence
 
 import numpy as np
