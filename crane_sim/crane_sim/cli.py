@@ -2,7 +2,7 @@
 
 The move is the rigid-body minimum-time trapezoid (or triangle) of ``--distance`` with the axis' velocity and
 acceleration limits (or ``--velocity`` / ``--acceleration``), run as a prescribed acceleration through
-``--model``; metrics per DESIGN.md (max sway during the move, residual sway over 3 periods after it).
+``--model``; metrics per docs/architecture.md (max sway during the move, residual sway over 3 periods after it).
 Bad arguments exit with status 2 and the reason.
 """
 from __future__ import annotations

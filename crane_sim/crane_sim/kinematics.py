@@ -1,6 +1,6 @@
 """Hook kinematics handed from the plant models to the sensor models (IMU).
 
-Frames (DESIGN.md, REP-103): world x along the trolley girder, y along the gantry rails, z up.
+Frames (docs/architecture.md, REP-103): world x along the trolley girder, y along the gantry rails, z up.
 Hook frame (crane_description.ImuMount): z along the rope toward the trolley, x toward world +x when the hook
 hangs at rest; so at rest ``R_world_hook`` is the identity and an accelerometer on the hook reads +g on z.
 

@@ -1,4 +1,4 @@
-"""Sway metrics, one definition for the project (DESIGN.md "Metrics").
+"""Sway metrics, one definition for the project (docs/architecture.md "Metrics").
 
 max sway: max |sway| during the move; residual sway: max |sway| over the 3 pendulum periods after the move ends.
 "Pendulum period" is 2π/ω with ω = sqrt(g/l) at the rope length when the move ends (single pendulum) or the lower
