@@ -1,6 +1,6 @@
 """Reproduction of Kress & Noakes [kress]: Table 2 (stiction/Coulomb friction), the length-factor residual
 curve (Fig. 3) and the steady-state angle, on this project's planar plant (crane_sim.registry "planar", the
-trolley–pendulum of [hoang2014]/004 eq. 13 without the small-angle simplification) with crane_description "ornl_overhead"
+trolley–pendulum of [hoang2014]/[kress] eq. 13 without the small-angle simplification) with crane_description "ornl_overhead"
 (M = 1000 kg, m = 10 kg, L = 10 m, g = 10 m/s²).
 
 Set-up [reconstructed]: the command is a force step F0 = (M+m)·g·0.1 (the force that gives the
