@@ -34,6 +34,7 @@ def run(controlled: bool, dt: float = 0.01, duration: float = 30.0, settle_s: fl
     lim = dataclasses.replace
     sim.crane = lim(sim.crane, trolley=lim(sim.crane.trolley, limits=lim(sim.crane.trolley.limits, max_force=1e12)),
                     bridge=lim(sim.crane.bridge, limits=lim(sim.crane.bridge.limits, max_force=1e12)))
+    sim.reset()  # the simulator resolves its per-axis limits at reset
     l0 = sim.truth()["rope_length"]
     worst = 0.0
     for k in range(int(round(duration / dt))):
