@@ -32,8 +32,8 @@ from crane_planner.request import PlanRequest  # noqa: E402
 
 #: (label, crane, distance m, v_max, a_max) — None: the crane's limits
 SCENARIOS = [
-    ("yusop_lab 1 m (002)", "yusop_lab", 1.0, None, None),
-    ("hoang_lab 4 m (000)", "hoang_lab", 4.0, None, None),
+    ("yusop_lab 1 m ([yusop2006])", "yusop_lab", 1.0, None, None),
+    ("hoang_lab 4 m ([hoang2014])", "hoang_lab", 4.0, None, None),
     ("ornl_overhead 29 m (~30 s move)", "ornl_overhead", 29.0, None, None),
 ]
 SLOW = {"time_optimal", "auto"}

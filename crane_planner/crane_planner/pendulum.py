@@ -4,7 +4,7 @@ Model ([hoang2014] eq. 4, kinematic trolley acceleration a(t) as input, optional
 
     θ'' + 2ζω θ' + ω² θ = −(ω²/g) a(t),     ω = sqrt(g/l)
 
-Sign convention (DESIGN.md): a positive trolley acceleration gives a negative sway. With hoisting the
+Sign convention (docs/architecture.md): a positive trolley acceleration gives a negative sway. With hoisting the
 length-varying form ([yusop2006] eq. for lθ'' + 2l'θ' + x'' cosθ + g sinθ = 0, linearised) is used:
 
     l(t) θ'' + 2 l'(t) θ' + g θ = −a(t).

@@ -5,7 +5,7 @@ description where the method has one, and the predictions every method is compar
 minimum time for the same limits, predicted maximum and residual sway at the design frequency, and the predicted
 residual as a function of the frequency ratio ω/ω_design.
 
-Sway convention (DESIGN.md): ``sway_x`` is positive when the load is displaced toward +x, so a positive trolley
+Sway convention (docs/architecture.md): ``sway_x`` is positive when the load is displaced toward +x, so a positive trolley
 acceleration gives a negative sway ([hoang2014] eq. 4).
 """
 from __future__ import annotations

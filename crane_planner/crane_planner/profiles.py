@@ -136,7 +136,7 @@ def convolve(profile: StepProfile, amplitudes, times) -> StepProfile:
 
 @dataclass(frozen=True)
 class Trapezoid:
-    """Rigid-body time-optimal rest-to-rest profile under |v| <= v_max, |a| <= a_max (DESIGN.md metrics).
+    """Rigid-body time-optimal rest-to-rest profile under |v| <= v_max, |a| <= a_max (docs/architecture.md metrics).
 
     Triangular when the distance is too short to reach v_max. ``distance`` may be negative.
     """
@@ -177,7 +177,7 @@ def trapezoid(distance: float, v_max: float, a_max: float) -> Trapezoid:
 
 
 def rigid_body_time(distance: float, v_max: float, a_max: float) -> float:
-    """s: minimum rest-to-rest time, D/v + v/a, or 2 sqrt(D/a) for the triangle (DESIGN.md metrics)."""
+    """s: minimum rest-to-rest time, D/v + v/a, or 2 sqrt(D/a) for the triangle (docs/architecture.md metrics)."""
     return trapezoid(distance, v_max, a_max).duration
 
 

@@ -43,7 +43,7 @@ def test_staircase_plan_matches_hoang2014_table1(ros, client):
 
 def test_accepted_plan_is_published_on_reference(ros, client):
     box = ros.collect(Reference, "/crane/reference")
-    ros.spin_for(0.5)
+    ros.spin_until(lambda: ros.node.count_publishers("/crane/reference") > 0, 10, "the reference publisher")
     res = ros.call(client, _request(method="zvd", goal_trolley=2.0, publish=True))
     assert res.success, res.message
     ros.spin_until(lambda: bool(box), 10, "a Reference")

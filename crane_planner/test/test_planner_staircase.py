@@ -1,4 +1,5 @@
-"""Seed [hoang2014] (Hoang et al. 2014) staircase checks 1–10, 13, 14 of shared/notes/000-staircase-smc.md."""
+"""[hoang2014] staircase: Table 1, the constraint sums, exact integration, robustness to rope-length error, the
+experiment configuration, linearity and the infeasible case."""
 import math
 
 import numpy as np

@@ -80,7 +80,7 @@ def alpha_max(distance: float, v_max: float, a_max: float) -> tuple[float, str]:
 
 
 def alpha_max_misprinted(distance: float, a_max: float) -> float:
-    """002 eq 3.13 as printed, α = a_max/(2.15 X_E) — kept only to document the misprint; do not plan with it."""
+    """[yusop2006] eq 3.13 as printed, α = a_max/(2.15 X_E) — kept only to document the misprint; do not plan with it."""
     return a_max / (2.15 * abs(distance))
 
 
