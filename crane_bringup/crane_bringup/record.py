@@ -11,6 +11,7 @@ finalize the bag (summary, index, metadata.yaml); after SIGKILL every chunk flus
 from __future__ import annotations
 
 import json
+import os
 import re
 import signal
 import sys
@@ -21,7 +22,7 @@ from pathlib import Path
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from crane_description.ros_params import declare_parameters, run_node
+from crane_description.ros_params import declare_parameters, prepare_args, run_node
 
 from . import msgdefs
 from .bagio import BagWriter
@@ -179,7 +180,36 @@ def _import_type(msgtype: str):
 
 
 def main(argv: list[str] | None = None) -> int:
-    return run_node(RECORD_PARAMS, RecorderNode, argv, executor="single")
+    """Strict parameters as every node (crane_description.ros_params); spun by rclpy's EventsExecutor through
+    ``spin_once`` (its ``spin()`` busy-loops without dispatching in these wheels; ``spin_once`` does not), which
+    takes about 3x less CPU per message than the SingleThreadedExecutor."""
+    if os.environ.get("CRANE_RECORD_EXECUTOR", "events") != "events":
+        return run_node(RECORD_PARAMS, RecorderNode, argv, executor="single")
+    args, _ = prepare_args(RECORD_PARAMS, argv)
+    import rclpy
+    from rclpy.experimental import EventsExecutor
+
+    rclpy.init(args=args, signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
+    try:
+        node = RecorderNode()
+    except (ValueError, TypeError, KeyError) as exc:
+        print(f"{RECORD_PARAMS.node}: invalid parameter: {exc}", file=sys.stderr, flush=True)
+        rclpy.try_shutdown()
+        return 2
+    ex = EventsExecutor()
+    ex.add_node(node)
+    try:
+        while not node._stop_signal:
+            ex.spin_once(timeout_sec=0.05)
+    finally:
+        node.close()
+        try:
+            ex.shutdown(timeout_sec=1.0)
+            node.destroy_node()
+        except Exception:  # noqa: BLE001 - best effort during shutdown
+            pass
+        rclpy.try_shutdown()
+    return 0
 
 
 if __name__ == "__main__":
