@@ -26,10 +26,7 @@ def stack(harness, ros):
     harness.start("crane_sim", "sim_node", params={"crane": CRANE, "control_period": 0.01, "seed": 1})
     harness.start("crane_estimator", "estimator_node", params={"crane": CRANE, "method": "pendulum"})
     harness.start("crane_planner", "planner_node", params={"crane": CRANE})
-    # sim_node also serves /crane/stop (stop stepping): the controller's controlled stop is remapped here so the
-    # test reaches it (the name collision is reported to the lead)
-    harness.start("crane_controller", "controller_node", "--ros-args", "-r", "stop:=controller/stop",
-                  params={"crane": CRANE})
+    harness.start("crane_controller", "controller_node", params={"crane": CRANE})
     qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
     status = ros.collect(ControllerStatus, "/crane/controller/status", 1000)
     truth = ros.collect(CraneState, "/crane/state_truth", qos)
@@ -158,7 +155,7 @@ def test_stop_service_stops_a_move_and_aborts_the_goal(ros, stack):
     from std_srvs.srv import Trigger
 
     client, status, truth = stack
-    stop = ros.wait_for_service(Trigger, "/crane/controller/stop", timeout_s=20)
+    stop = ros.wait_for_service(Trigger, "/crane/stop", timeout_s=20)
     gh = _send(ros, client, ExecuteMove.Goal(method="zvd", goal_trolley=3.0))
     assert gh.accepted
     ros.spin_until(lambda: abs(truth[-1].trolley_velocity) > 0.2, 30, "the trolley moving")

@@ -4,7 +4,8 @@
 Publishes (namespace ``/crane``): ``joint_states`` (sensor_msgs/JointState: trolley, bridge, hoist encoders),
 ``hook/imu`` (sensor_msgs/Imu, frame from the crane's imu.frame_id), ``state_truth`` (crane_msgs/CraneState),
 ``visualization`` (visualization_msgs/MarkerArray) and ``/clock``. Subscribes ``cmd`` (crane_msgs/AxisCommand).
-Services: ``reset`` (crane_msgs/srv/ResetSim), ``stop`` (std_srvs/Trigger: stop stepping, hold the state).
+Services: ``reset`` (crane_msgs/srv/ResetSim), ``sim/stop`` (std_srvs/Trigger: stop stepping, hold the state;
+``stop`` is the controller's controlled stop).
 
 Time: ``mode:=lockstep`` (default) publishes the state of t_k, waits for the ``cmd`` whose stamp is t_k, then
 integrates to t_{k+1}. Until the first answer arrives it waits quietly (one INFO line names the topic and the
@@ -90,7 +91,8 @@ class SimNode(Node):
         self._wall_start, self._sim_start = time.monotonic(), 0.0
         self._rate_mark = (self._wall_start, 0.0)  # (wall, sim) at the last diagnostics: recent realtime factor
         self.create_service(ResetSim, "reset", self._on_reset)
-        self.create_service(Trigger, "stop", self._on_stop)
+        # sim/stop, not stop: `stop` is the controller's controlled stop (docs/architecture.md interfaces)
+        self.create_service(Trigger, "sim/stop", self._on_stop)
         self.messages = StateMessages(self.sim, self.world_frame)
         period = self.config.control_period
         if self.mode == "realtime":
