@@ -3,7 +3,7 @@
 # 2-core machine: each run starts five processes and the four-node lockstep loop runs about 2x real time.) The controller follows each plan open loop
 # (feedforward) so the comparison is the methods'; the estimator runs alongside and its error is reported.
 name: demo
-description: "every method on hoang_lab, rope as designed and 20 % longer"
+description: "one method per family of the five papers on hoang_lab, rope as designed and 20 % longer"
 crane: hoang_lab
 control_period: 0.02     # s: the lab rig's 20 ms cycle (shaped profiles keep their impulse timing to 10 ms)
 seed: 0
