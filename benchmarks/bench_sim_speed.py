@@ -3,7 +3,7 @@ commands per seed crane, sim_node in lockstep against a trivial responder over D
 
 Run: ./crane shell -c "python benchmarks/bench_sim_speed.py [--no-node] [--node-seconds 8]"
 Targets (issues): >= 200x planar, >= 30x gantry_3d and double_pendulum, batch of 1000 planar scenarios
->= 10,000 scenario-seconds per wall second; the velocity-command plant (CraneSimulator.step with the crane's
+>= 10,[hoang2014] scenario-seconds per wall second; the velocity-command plant (CraneSimulator.step with the crane's
 drives, IMU and encoders, 10 ms control period) >= 20x real time for every seed crane. The sim_node figure
 (lockstep, a responder in this process answering every state) has no target: it shows the per-step ROS cost.
 Prints figures; never fails on timing.
@@ -134,7 +134,7 @@ def main() -> None:
     lengths = np.linspace(0.5, 5.0, 1000)
     w = timed(lambda: run_acceleration_profile("hoang_lab", t, a, overrides={"l": lengths}), repeat=2)
     print(f"  batch of 1000 planar (rope-length sweep, 10 s each): {1000 * 10.0 / w:,.0f} scenario-s / wall s "
-          f"(target >= 10,000)")
+          f"(target >= 10,[hoang2014])")
     m = make_model("hoang_lab", "planar")
     w = timed(lambda: _plant_run(m, 10.0), repeat=2)
     print(f"  Plant.step at 100 Hz control, planar, no hooks: {10.0 / w:.0f}x real time")

@@ -12,7 +12,6 @@ from __future__ import annotations
 import argparse
 import math
 import sys
-from pathlib import Path
 
 from crane_description.cliutil import ensure_dir, ensure_parent, fail, guard_pipe
 

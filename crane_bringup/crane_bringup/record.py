@@ -15,7 +15,6 @@ import os
 import re
 import signal
 import sys
-import time
 from datetime import datetime
 from pathlib import Path
 

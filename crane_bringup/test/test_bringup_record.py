@@ -5,7 +5,6 @@ readable (and the index can be restored)."""
 import json
 import os
 import signal
-from pathlib import Path
 
 import pytest
 

@@ -4,7 +4,6 @@ the unshaped trapezoid at the design rope, every bag opens with rosbags and the 
 counts and no lost lockstep state; a node killed mid-run is named, the runner exits non-zero and the partial bag
 is readable."""
 import json
-import os
 import subprocess
 
 import numpy as np

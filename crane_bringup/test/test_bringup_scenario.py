@@ -2,7 +2,6 @@
 with exit code 2 and a reason naming the file and the key."""
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
 
