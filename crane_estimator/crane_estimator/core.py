@@ -6,7 +6,12 @@ Input checks per IMU sample, in order: frame (``frame_id`` other than the config
 Covariances from the message replace the configured noise when present (sensor_msgs/Imu: −1 in element 0 or
 all zeros = unknown). Outliers: each scalar innovation beyond ``gate`` sigmas is dropped (Mahalanobis gate).
 Silence: :meth:`Estimator.check_timeout` with the current time predicts the state open-loop (covariance
-grows) and marks the estimate invalid; the next good sample restarts the updates.
+grows) and marks the estimate invalid; the next good sample re-initialises the filter from that sample (angle
+from the accelerometer through the measurement model, rate from the gyro, covariance back to its prior) rather
+than continuing from the inflated covariance. Estimates come out in strictly increasing stamp order: a sample
+not later than an estimate already emitted (e.g. one stamped before a silence estimate) is rejected
+(``stamp_late``). Divergence guard: a non-finite state or a hook angle beyond ``max_angle_rad`` resets the filter
+from the current sample and the estimate is invalid (``divergences``) until it has re-converged.
 """
 from __future__ import annotations
 
@@ -33,6 +38,7 @@ class EstimatorConfig:
     imu_timeout_s: float = 0.2
     accel_source: str = "joints"
     converge_time_s: float = 1.0  #: s of good samples before ``valid``
+    max_angle_rad: float = 1.2  #: divergence guard: |hook angle| beyond this (or non-finite) resets the filter
     gyro_noise: float = 0.0  #: rad/s per sample (0 = from the message, else the IMU class)
     accel_noise: float = 0.0  #: m/s² per sample (0 = from the message, else the IMU class)
     pendulum: PendulumConfig = field(default_factory=PendulumConfig)
@@ -90,7 +96,8 @@ class Estimator:
         self.tracker = SuspensionTracker(cfg.tracker)
         self.counts: Counter[str] = Counter()
         self.t: float | None = None  #: stamp of the filter state (measurement time)
-        self.last_stamp: float | None = None
+        self.last_stamp: float | None = None  #: stamp of the last accepted IMU sample
+        self.last_out: float | None = None  #: stamp of the last estimate emitted (IMU or silence)
         self.good_since: float | None = None
         self.timed_out = False
         self.nis_sum, self.nis_n = 0.0, 0
@@ -148,10 +155,14 @@ class Estimator:
         if self.last_stamp is not None and stamp <= self.last_stamp:
             self.counts["stamp_backwards" if stamp < self.last_stamp else "stamp_repeated"] += 1
             return None
+        if self.last_out is not None and stamp <= self.last_out:  # older than a silence estimate already out
+            self.counts["stamp_late"] += 1
+            return None
         t_meas = stamp - cfg.latency_s
         dt = 0.0 if self.t is None else t_meas - self.t
         if self.t is not None and dt > cfg.imu_timeout_s and not self.timed_out:
             self.counts["gaps"] += 1
+        recovering = self.timed_out
         if self.timed_out or self.good_since is None:
             self.good_since = stamp
         self.timed_out = False
@@ -161,9 +172,40 @@ class Estimator:
         self._apply_joints(t_meas)
         gv = self._noise(cfg.gyro_noise, gyro_cov, cfg.pendulum.gyro_noise)
         av = self._noise(cfg.accel_noise, accel_cov, cfg.pendulum.accel_noise)
+        if recovering:
+            self._reinitialise(t_meas, accel, gyro, gv, av)
+            dt = 0.0
         if self.pend is not None:
-            return self._pendulum_step(stamp, t_meas, dt, accel, gyro, gv, av)
-        return self._quaternion_step(stamp, dt, accel, gyro, gv, av)
+            e = self._pendulum_step(stamp, t_meas, dt, accel, gyro, gv, av)
+        else:
+            e = self._quaternion_step(stamp, dt, accel, gyro, gv, av)
+        if self._diverged(e):
+            self.counts["divergences"] += 1
+            self._reinitialise(t_meas, accel, gyro, gv, av)
+            self.good_since = stamp
+            ang, rate = self.pend.hook_state() if self.pend is not None else self.quat.sway()
+            cov = self.pend.hook_covariance() if self.pend is not None else self.quat.covariance()
+            e = Estimate(stamp, ang, rate, cov, e.rope_length, e.natural_frequency, False,
+                         "diverged: filter reset", None, None, e.nis)
+        self.last_out = stamp
+        return e
+
+    def _diverged(self, e: Estimate) -> bool:
+        vals = np.concatenate([e.sway, e.rate, e.covariance.ravel()])
+        return not bool(np.all(np.isfinite(vals))) or float(np.max(np.abs(e.sway))) > self.cfg.max_angle_rad
+
+    def _reinitialise(self, t_meas: float, accel, gyro, gv: float, av: float) -> None:
+        """Restart the filter from one sample: angle from the accelerometer, rate from the gyro, prior covariance."""
+        if self.pend is not None:
+            self.pend.reinitialise(np.array([gyro[1], gyro[0]]), np.array([accel[0], accel[1]]),
+                                   self._accel(t_meas), gv, av)
+        else:
+            g = self.cfg.quaternion.gravity  # gravity-only model ([imu2020] eq. 19): f = R(q)ᵀ g
+            ax = math.atan2(accel[0], accel[2]) if accel[2] > 0.1 * g else 0.0
+            ay = math.atan2(accel[1], accel[2]) if accel[2] > 0.1 * g else 0.0
+            lim = self.cfg.max_angle_rad / 2
+            self.quat.reset((min(max(ax, -lim), lim), min(max(ay, -lim), lim)))
+            self.quat.gyro = np.asarray(gyro, float)
 
     def _accel(self, t: float) -> np.ndarray:
         if self.cfg.accel_source == "none":
@@ -213,6 +255,8 @@ class Estimator:
         silent longer than imu_timeout_s (the covariance grows with the prediction), else None."""
         if self.last_stamp is None or now - self.last_stamp <= self.cfg.imu_timeout_s:
             return None
+        if self.last_out is not None and now <= self.last_out:  # estimates go out in stamp order
+            return None
         if not self.timed_out:
             self.counts["timeouts"] += 1
         self.timed_out = True
@@ -231,8 +275,11 @@ class Estimator:
             cov, length, w = self.quat.covariance(), self.cfg.pendulum.rope_length, 0.0
             cov = cov + np.eye(4) * (now - self.last_stamp)  # no rate information without the gyro
         self.t = t_meas
+        if not (np.all(np.isfinite(ang)) and np.all(np.isfinite(rate))):
+            ang, rate = np.zeros(2), np.zeros(2)
         est = Estimate(now, ang, rate, cov, float(length), float(w), False,
                        f"no imu for {now - self.last_stamp:.2f} s")
+        self.last_out = now
         return est
 
     def mean_nis(self) -> float:

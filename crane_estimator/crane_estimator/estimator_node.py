@@ -7,6 +7,13 @@ processed as soon as the joint readings up to its measurement time are in — in
 (sim_node publishes the step's IMU samples, then its joint_states) — so the result equals the offline
 :class:`~crane_estimator.core.Estimator` on the same messages whatever order DDS delivers the two topics in. IMU silence longer than imu_timeout_s (in message time, measured by joint_states stamps, or
 in wall time) publishes an invalid estimate with a growing covariance and a warning.
+
+Silence is judged only after the IMU reader has been drained: a busy single-threaded executor takes one message
+per ready subscription per turn, so with 4 IMU samples per joint_states message a lagging node sees joint_states
+run ahead of IMU samples that are already queued. On each joint_states message the node therefore first takes
+every IMU sample waiting in its reader, and declares silence only when no IMU sample newer than
+t_js − imu_timeout_s has been received at all. Likewise a held sample is processed without its joint readings only
+after the joint_states reader has been drained. Estimates are published in strictly increasing stamp order.
 """
 from __future__ import annotations
 
@@ -25,7 +32,12 @@ from crane_msgs.msg import SwayEstimate
 from .core import Estimate, Estimator, config_for_crane
 from .params import PARAMS
 
-STATE_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+#: deep and reliable readers: a briefly slow estimator (5 s of 200 Hz samples, 20 s of 50 Hz joint readings) loses
+#: nothing; a joint_states reader of sim_node's depth 10 would overwrite the readings of a node lagging > 10 steps,
+#: and the IMU samples of those steps would be estimated with the axis tracker extrapolated from stale readings
+IMU_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+JOINTS_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+REJECT_KEYS = ("non_finite", "stamp_backwards", "stamp_repeated", "stamp_late", "wrong_frame")
 
 
 def _sec(stamp) -> float:
@@ -62,6 +74,9 @@ class EstimatorNode(Node):
         self.hold, self.hold_limit_s = p["hold_for_joints"], p["hold_limit_s"]
         self._held: deque = deque()
         self._joint_stamp: float | None = None
+        self._newest_rx: float | None = None  #: newest IMU stamp received (held or processed)
+        self._draining: set[str] = set()  #: topics whose reader is being drained (no nested drain of the same)
+        self._silence_checks: list[float] = []  #: joint_states stamps to judge IMU silence at (after a drain)
         self.published = 0
         self._rejected_before = 0
         self.received = 0
@@ -69,31 +84,56 @@ class EstimatorNode(Node):
         self._rate_t0, self._rate_n0 = time.monotonic(), 0
         self.sway_pub = self.create_publisher(SwayEstimate, "sway", 100)
         self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
-        self.create_subscription(Imu, "hook/imu", self._on_imu, 1000)
-        self.create_subscription(JointState, "joint_states", self._on_joints, STATE_QOS)
+        self._imu_sub = self.create_subscription(Imu, "hook/imu", self._on_imu, IMU_QOS)
+        self._js_sub = self.create_subscription(JointState, "joint_states", self._on_joints, JOINTS_QOS)
         self.create_timer(p["diagnostics_period_s"], self._diagnostics)
         self.create_timer(min(0.05, self.timeout_s / 2), self._watchdog)
         self.get_logger().info(f"crane '{crane.name}', method '{cfg.method}', "
                                f"{'double' if cfg.pendulum.double else 'single'} pendulum, latency {latency} s")
 
+    def _drain(self, sub, callback) -> None:
+        """Take every message already waiting in ``sub``'s reader and handle it now (not reentrant per topic)."""
+        if sub.topic_name in self._draining:
+            return
+        self._draining.add(sub.topic_name)
+        try:
+            while True:
+                with sub.handle:
+                    taken = sub.handle.take_message(sub.msg_type, sub.raw)
+                if taken is None:
+                    return
+                callback(taken[0])
+        finally:
+            self._draining.discard(sub.topic_name)
+
     def _on_imu(self, m: Imu) -> None:
         self.received += 1
+        t = _sec(m.header.stamp)
+        self._newest_rx = t if self._newest_rx is None else max(self._newest_rx, t)
         if not self.hold:
             self._process(m)
             return
         self._held.append((m, time.monotonic()))
         self._flush()
+        if not self._draining:
+            self._judge_silence()
 
     def _flush(self, force: bool = False) -> None:
         """Process held samples whose measurement time the joint readings cover (or that waited too long)."""
         lat = self.est.cfg.latency_s
+        drained = False
         while self._held:
             m, since = self._held[0]
             t = _sec(m.header.stamp)
-            newest = _sec(self._held[-1][0].header.stamp)
-            if not (force or self._joint_stamp is None or t - lat <= self._joint_stamp + 1e-9
-                    or newest - t > self.hold_limit_s or time.monotonic() - since > self.hold_limit_s):
-                break
+            if not (force or self._joint_stamp is None or t - lat <= self._joint_stamp + 1e-9):
+                overdue = (_sec(self._held[-1][0].header.stamp) - t > self.hold_limit_s
+                           or time.monotonic() - since > self.hold_limit_s)
+                if not overdue:
+                    break
+                if not drained:  # its readings may be waiting in the reader
+                    drained = True
+                    self._drain(self._js_sub, self._on_joints)
+                    continue
             self._held.popleft()
             self._process(m)
 
@@ -104,6 +144,9 @@ class EstimatorNode(Node):
         if e is None:
             self.get_logger().warning(f"imu sample rejected ({self._rejected_text()})", throttle_duration_sec=1.0)
             return
+        if not e.valid and e.status.startswith("diverged"):
+            self.get_logger().warning(f"{e.status} (divergences {self.est.counts['divergences']})",
+                                      throttle_duration_sec=1.0)
         self._last_wall = time.monotonic()
         self._publish(e)
 
@@ -114,13 +157,26 @@ class EstimatorNode(Node):
             return
         self.est.joints(t, m.name, m.position)
         self._joint_stamp = t if self._joint_stamp is None else max(self._joint_stamp, t)
+        self._silence_checks.append(t)
+        if not self._draining:  # (inside a drain, the code that started it judges silence afterwards)
+            self._judge_silence()
+
+    def _judge_silence(self) -> None:
+        """IMU silence at the pending joint_states stamps t: only after every IMU sample waiting in the reader is
+        in and the held ones the joints cover are processed, and only when no IMU sample newer than
+        t − imu_timeout_s has been received."""
+        self._drain(self._imu_sub, self._on_imu)  # samples up to these steps may still wait in the reader
         self._flush()
-        self._check(t)
+        checks, self._silence_checks = sorted(self._silence_checks), []
+        for t in checks:
+            if self._newest_rx is not None and t - self._newest_rx > self.timeout_s:
+                self._check(t)
 
     def _watchdog(self) -> None:
         self._flush()  # samples that waited hold_limit_s of wall time
         if not self.wall_timeout or self._last_wall is None or self.est.last_stamp is None:
             return
+        self._drain(self._imu_sub, self._on_imu)  # silence only when nothing waits in the reader
         silent = time.monotonic() - self._last_wall
         if silent > self.timeout_s:
             self._check(self.est.last_stamp + silent)
@@ -145,8 +201,7 @@ class EstimatorNode(Node):
 
     def _rejected_text(self) -> str:
         c = self.est.counts
-        keys = ("non_finite", "stamp_backwards", "stamp_repeated", "wrong_frame")
-        return ", ".join(f"{k} {c[k]}" for k in keys if c[k])
+        return ", ".join(f"{k} {c[k]}" for k in REJECT_KEYS if c[k])
 
     def _diagnostics(self) -> None:
         c = self.est.counts
@@ -154,7 +209,7 @@ class EstimatorNode(Node):
         rate = (c["processed"] - self._rate_n0) / max(now - self._rate_t0, 1e-9)
         self._rate_t0, self._rate_n0 = now, c["processed"]
         st = DiagnosticStatus(name="crane_estimator: estimator_node", hardware_id=self.crane_name)
-        rejected = sum(c[k] for k in ("non_finite", "stamp_backwards", "stamp_repeated", "wrong_frame"))
+        rejected = sum(c[k] for k in REJECT_KEYS)
         state = "no data" if self.est.last_stamp is None else ("imu timeout" if self.est.timed_out else "running")
         fresh = rejected + c["rejected_outliers"] - self._rejected_before  # in this period
         self._rejected_before = rejected + c["rejected_outliers"]
@@ -165,8 +220,9 @@ class EstimatorNode(Node):
         values = [("state", state), ("method", self.est.cfg.method), ("update_rate_hz", f"{rate:.1f}"),
                   ("mean_nis", f"{nis:.3f}"), ("received", self.received), ("processed", c["processed"]),
                   ("published", self.published), ("rejected_samples", rejected),
-                  ("rejected_outliers", c["rejected_outliers"]), ("timeouts", c["timeouts"])]
-        values += [(k, c[k]) for k in ("non_finite", "stamp_backwards", "stamp_repeated", "wrong_frame",
+                  ("rejected_outliers", c["rejected_outliers"]), ("timeouts", c["timeouts"]),
+                  ("divergences", c["divergences"])]
+        values += [(k, c[k]) for k in REJECT_KEYS + (
                                        "missing_covariance", "joints_non_finite", "joints_malformed")]
         st.values = [KeyValue(key=k, value=str(v)) for k, v in values]
         arr = DiagnosticArray(status=[st])

@@ -98,6 +98,46 @@ class PendulumEKF:
         self.rejected = 0
         self._streak = [[0, 0], [0, 0]]  # consecutive rejections per (measurement, plane)
 
+    def reinitialise(self, gyro_plane: np.ndarray, accel_tangential: np.ndarray, a: np.ndarray,
+                     gyro_var: float, accel_var: float, max_angle: float = 0.5) -> None:
+        """Restart from one sample (after an IMU silence or a divergence): the rate from the gyro (minus the
+        bias estimate, which is kept), the angle by solving the tangential measurement model f_t(θ) = f for θ
+        (two Newton steps; for the single pendulum f_t = (h/l)(g sin θ + a cos θ + 2 l' θ')), the covariance
+        back to the prior (angle variance at least what the accelerometer noise maps to)."""
+        c, ib = self.cfg, self.i_bias
+        bias, bias_var = self.x[:, ib].copy(), self.P[:, ib, ib].copy()
+        if not (np.all(np.isfinite(bias)) and np.all(np.isfinite(bias_var))):
+            bias, bias_var = np.zeros(2), np.full(2, c.initial_bias_std**2)
+        kappa = (self.x[:, 3].copy(), self.P[:, 3, 3].copy()) if c.adaptive else None
+        rejected = self.rejected
+        self.reset()
+        self.rejected = rejected
+        if kappa is not None and np.all(np.isfinite(kappa[0])) and np.all(kappa[0] > 0):
+            self.x[:, 3], self.P[:, 3, 3] = kappa
+        i_rate = 2 if c.double else 1
+        self.x[:, ib] = bias
+        self.x[:, i_rate] = GYRO_SIGN * (np.asarray(gyro_plane, float) - bias)
+        if c.double:
+            self.x[:, 3] = self.x[:, 2]
+        f = np.asarray(accel_tangential, float)
+        h0 = np.ones(2)
+        for _ in range(2):
+            zhat, H = self._tangential(a)
+            h0 = H[:, 0] + (H[:, 1] if c.double else 0.0)  # hook and load angle moved together
+            step = np.where(np.abs(h0) > 1e-9, (f - zhat) / np.where(np.abs(h0) > 1e-9, h0, 1.0), 0.0)
+            ang = np.clip(self.x[:, 0] + step, -max_angle, max_angle)
+            if not np.all(np.isfinite(ang)):
+                ang = np.zeros(2)
+            self.x[:, 0] = ang
+            if c.double:
+                self.x[:, 1] = ang
+        var = np.maximum(c.initial_angle_std**2, accel_var / np.maximum(h0 * h0, 1e-12))
+        self.P[:, 0, 0] = np.minimum(var, max_angle**2)
+        if c.double:
+            self.P[:, 1, 1] = self.P[:, 0, 0]
+        self.P[:, i_rate, i_rate] = np.maximum(self.P[:, i_rate, i_rate], gyro_var + bias_var)
+        self.P[:, ib, ib] = bias_var
+
     # ---- model (plain floats per plane: numpy's per-call overhead dominates on 2-element arrays) ----------
     def _accel_plane(self, xs: list, a: float) -> tuple[float, float]:
         """(θ1'', θ2'') of one plane; θ2'' = 0 for the single pendulum."""
