@@ -173,8 +173,13 @@ class Controller:
         elif self.cfg.law == "pole_placement" and self.state == TRACKING and use_sway:
             values, sat = self._pole_placement(refs, meas, sway)
         else:
+            # force feedforward: the plan averaged over this control period (the force is held for one period)
+            ahead = (self.reference.sample(tau + self.dt)
+                     if self.cfg.law == "feedforward" and self.mode == FORCE and self.state == TRACKING else {})
             for a in self.axes:
                 ref = refs.get(a) or AxisRef(meas[a].position)
+                if a in ahead:
+                    ref = _interval_average(ref, ahead[a], self.dt)
                 s = sway.get(SWAY_OF[a], Sway()) if use_sway else None
                 v, s_ = self._axis(a, ref, meas[a], s)
                 values[a], sat = v, sat or s_
@@ -197,8 +202,7 @@ class Controller:
                 v = ref.velocity if law == "feedforward" else ref.velocity - self.kp * (m.position - ref.position)
                 return self._limit(a, v, m)
             if law == "feedforward":
-                u = self.mass[a] * ref.acceleration + self.smc[a].plant.viscous * ref.velocity
-                return self._limit(a, u, m)
+                return self._limit(a, self._feedforward_force(a, ref), m)
             # hold / stop tracking without sway: PD on the reference, acceleration within the axis limit
             acc = ref.acceleration + self.kv * (ref.velocity - m.velocity) + self.kp * self.kv * (ref.position - m.position)
             acc_c = max(-lim.max_acceleration, min(lim.max_acceleration, acc))
@@ -219,6 +223,18 @@ class Controller:
         acc_c = max(-lim.max_acceleration, min(lim.max_acceleration, acc_total))
         u, sat = self._limit(a, self._force_for(a, acc_c, m, {SWAY_OF[a]: s}, 0.0), m)
         return u, sat or acc_c != acc_total
+
+    def _feedforward_force(self, a: str, ref: AxisRef) -> float:
+        """N: the open-loop force that makes the trolley follow the planned acceleration on the coupled
+        trolley–pendulum ([hoang2014] eqs 1–2 solved for u along the plan: the plan's predicted sway θ_ref,
+        θ̇_ref and velocity v_ref in place of measurements).
+
+        The rigid-body force (m_t + m_p) a_ref is not enough on a force-driven crane: the swinging payload pushes
+        back on the trolley (m_t ẍ = u − f11 ẋ + m_p g θ, linearised), so the trolley's acceleration departs from
+        the plan and the pendulum sees a force input whose zero-residual frequency is ω √(1 + m_p/m_t), not the
+        ω the plan cancels (hoang_lab: 19 % higher; a time-optimal plan, exact at ω only, then leaves ~6°)."""
+        s = Sway(ref.sway, ref.sway_rate)
+        return self._force_for(a, ref.acceleration, AxisMeas(ref.position, ref.velocity), {SWAY_OF[a]: s}, 0.0)
 
     def _force_for(self, a: str, acc: float, m: AxisMeas, sway, speed_loop: float) -> float:
         """Force realising the acceleration ``acc`` on the trolley–pendulum ([hoang2014] eqs 1–2 solved for u)."""
@@ -251,3 +267,13 @@ class Controller:
             out[a], s = self._limit(a, u, meas[a])
             sat = sat or s
         return out, sat
+
+
+def _interval_average(now: AxisRef, ahead: AxisRef, dt: float) -> AxisRef:
+    """The reference over [t_k, t_k + dt] for a command held that long: the acceleration is the exact interval
+    average (v(t_k + dt) − v(t_k))/dt (the plan's velocity is piecewise linear, so this holds on any plan
+    sample grid, also one finer than the control period or with off-grid steps); position, velocity and sway
+    are the trapezoidal means."""
+    mid = lambda x, y: 0.5 * (x + y)  # noqa: E731
+    return AxisRef(mid(now.position, ahead.position), mid(now.velocity, ahead.velocity),
+                   (ahead.velocity - now.velocity) / dt, mid(now.sway, ahead.sway), mid(now.sway_rate, ahead.sway_rate))

@@ -281,6 +281,7 @@ class ControllerNode(Node):
             req.start_bridge = self.meas["bridge"].position
         req.max_velocity, req.max_acceleration = goal.max_velocity, goal.max_acceleration
         req.rope_length = self.core.rope_length
+        req.sample_period = self.p["control_period"]  # one plan sample per control step (held per period)
         future = self.plan_client.call_async(req)
         timer = None
 

@@ -65,12 +65,14 @@ def hold(positions: dict[str, float]) -> Reference:
 
 
 def predicted_sway(t: np.ndarray, accel: np.ndarray, rope_length: float, gravity: float) -> tuple[np.ndarray, np.ndarray]:
-    """θ, θ̇ of θ̈ + (g/l) θ = −a/l from rest ([hoang2014] eq. 4), linear interpolation of a (scipy.signal.lsim)."""
+    """θ, θ̇ of θ̈ + (g/l) θ = −a/l from rest ([hoang2014] eq. 4); ``accel[k]`` is held over [t_k, t_k+1) (the
+    planner's convention: each sample is the interval's acceleration), so scipy.signal.lsim with a zero-order
+    hold (a linear interpolation would ramp every step over one sample period and shift the predicted sway)."""
     if len(t) < 2 or not np.any(accel):
         return np.zeros_like(t), np.zeros_like(t)
     sys = signal.StateSpace([[0.0, 1.0], [-gravity / rope_length, 0.0]], [[0.0], [-1.0 / rope_length]],
                             np.eye(2), np.zeros((2, 1)))
-    _, y, _ = signal.lsim(sys, accel, t - t[0])
+    _, y, _ = signal.lsim(sys, accel, t - t[0], interp=False)
     return y[:, 0], y[:, 1]
 
 
