@@ -9,8 +9,8 @@ Silence: :meth:`Estimator.check_timeout` with the current time predicts the stat
 grows) and marks the estimate invalid; the next good sample re-initialises the filter from that sample (angle
 from the accelerometer through the measurement model, rate from the gyro, covariance back to its prior) rather
 than continuing from the inflated covariance. Estimates come out in strictly increasing stamp order: a sample
-not later than an estimate already emitted (e.g. one stamped before a silence estimate) is rejected
-(``stamp_late``). Divergence guard: a non-finite state or a hook angle beyond ``max_angle_rad`` resets the filter
+not later than an estimate already emitted (one stamped before a silence estimate) ends the silence and
+updates the filter but emits nothing (``stamp_late``). Divergence guard: a non-finite state or a hook angle beyond ``max_angle_rad`` resets the filter
 from the current sample and the estimate is invalid (``divergences``) until it has re-converged.
 """
 from __future__ import annotations
@@ -155,9 +155,9 @@ class Estimator:
         if self.last_stamp is not None and stamp <= self.last_stamp:
             self.counts["stamp_backwards" if stamp < self.last_stamp else "stamp_repeated"] += 1
             return None
-        if self.last_out is not None and stamp <= self.last_out:  # older than a silence estimate already out
-            self.counts["stamp_late"] += 1
-            return None
+        # older than a silence estimate already out: it ends the silence and updates the filter, but no
+        # estimate is emitted for it (estimates leave in stamp order)
+        late = self.last_out is not None and stamp <= self.last_out
         t_meas = stamp - cfg.latency_s
         dt = 0.0 if self.t is None else t_meas - self.t
         if self.t is not None and dt > cfg.imu_timeout_s and not self.timed_out:
@@ -187,6 +187,9 @@ class Estimator:
             cov = self.pend.hook_covariance() if self.pend is not None else self.quat.covariance()
             e = Estimate(stamp, ang, rate, cov, e.rope_length, e.natural_frequency, False,
                          "diverged: filter reset", None, None, e.nis)
+        if late:
+            self.counts["stamp_late"] += 1
+            return None
         self.last_out = stamp
         return e
 
