@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import linear_models, partial_state, pole_placement, supervisor
-from .reference import Reference, hold
+from .reference import Reference, hold, with_held_sway
 from .smc import SlidingModeLaw, SmcGains, SmcPlant
 from .types import FORCE, SWAY_OF, TRAVEL_AXES, VELOCITY, AxisMeas, AxisRef, Sway
 
@@ -102,6 +102,8 @@ class Controller:
     # ---- commands from outside ---------------------------------------------------------------------------
     def start(self, reference: Reference, t: float) -> None:
         """Begin tracking ``reference`` (times relative to ``t``)."""
+        if self.cfg.law == "feedforward" and self.mode == FORCE:
+            reference = with_held_sway(reference, self.rope_length, self.crane.gravity)
         self.reference, self.t_start = reference, t
         self.state, self.message = TRACKING, ""
         if self.cfg.law == "pole_placement":

@@ -64,15 +64,18 @@ def hold(positions: dict[str, float]) -> Reference:
                              "sway_rate": z} for a, p in positions.items()}, "hold")
 
 
-def predicted_sway(t: np.ndarray, accel: np.ndarray, rope_length: float, gravity: float) -> tuple[np.ndarray, np.ndarray]:
-    """θ, θ̇ of θ̈ + (g/l) θ = −a/l from rest ([hoang2014] eq. 4); ``accel[k]`` is held over [t_k, t_k+1) (the
-    planner's convention: each sample is the interval's acceleration), so scipy.signal.lsim with a zero-order
-    hold (a linear interpolation would ramp every step over one sample period and shift the predicted sway)."""
+def predicted_sway(t: np.ndarray, accel: np.ndarray, rope_length: float, gravity: float,
+                   held: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    """θ, θ̇ of θ̈ + (g/l) θ = −a/l from rest ([hoang2014] eq. 4) by scipy.signal.lsim: ``held`` False, the
+    acceleration linearly interpolated between samples (the sway feedback's nominal); True, ``accel[k]`` held
+    over [t_k, t_k+1) (the planner's convention, each sample is the interval's acceleration: the exact sway of
+    the plan, which the force feedforward needs; the linear form ramps every step over one sample and lags the
+    sway by about half a sample)."""
     if len(t) < 2 or not np.any(accel):
         return np.zeros_like(t), np.zeros_like(t)
     sys = signal.StateSpace([[0.0, 1.0], [-gravity / rope_length, 0.0]], [[0.0], [-1.0 / rope_length]],
                             np.eye(2), np.zeros((2, 1)))
-    _, y, _ = signal.lsim(sys, accel, t - t[0], interp=False)
+    _, y, _ = signal.lsim(sys, accel, t - t[0], interp=not held)
     return y[:, 0], y[:, 1]
 
 
@@ -120,6 +123,16 @@ def from_arrays(t, axes: dict[str, dict[str, np.ndarray]], crane, rope_length: f
     if not out:
         raise ReferenceError("trajectory.joint_names: no travel axis (trolley or bridge)")
     return Reference(t - t[0], out, method)
+
+
+def with_held_sway(ref: Reference, rope_length: float, gravity: float) -> Reference:
+    """A copy of ``ref`` whose nominal sway is the exact response to the held plan acceleration at
+    ``rope_length`` (:func:`predicted_sway` with ``held``), for the force feedforward's inverse dynamics."""
+    axes = {}
+    for a, s in ref.axes.items():
+        th, thd = predicted_sway(ref.t, s["acceleration"], rope_length, gravity, held=True)
+        axes[a] = {**s, "sway": th, "sway_rate": thd}
+    return Reference(ref.t, axes, ref.method)
 
 
 def from_plan(plan, crane, soft_margin: float = 0.0) -> Reference:
