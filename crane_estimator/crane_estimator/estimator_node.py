@@ -134,6 +134,7 @@ class EstimatorNode(Node):
                     drained = True
                     self._drain(self._js_sub, self._on_joints)
                     continue
+                self.est.counts["released_without_joints"] += 1
             self._held.popleft()
             self._process(m)
 
@@ -221,7 +222,7 @@ class EstimatorNode(Node):
                   ("mean_nis", f"{nis:.3f}"), ("received", self.received), ("processed", c["processed"]),
                   ("published", self.published), ("rejected_samples", rejected),
                   ("rejected_outliers", c["rejected_outliers"]), ("timeouts", c["timeouts"]),
-                  ("divergences", c["divergences"])]
+                  ("divergences", c["divergences"]), ("released_without_joints", c["released_without_joints"])]
         values += [(k, c[k]) for k in REJECT_KEYS + (
                                        "missing_covariance", "joints_non_finite", "joints_malformed")]
         st.values = [KeyValue(key=k, value=str(v)) for k, v in values]
