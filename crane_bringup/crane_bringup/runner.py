@@ -133,10 +133,17 @@ def _execute(spec: RunSpec, harness: Harness, ros, res: RunResult, startup_timeo
     from sensor_msgs.msg import JointState
 
     from crane_msgs.action import ExecuteMove
+    from crane_msgs.msg import ControllerStatus
     from crane_msgs.srv import PlanMove
 
     latched = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
     joints = ros.collect(JointState, "/crane/joint_states", latched)
+    first_tracking: list[float] = []  # sim time of the controller's first TRACKING step (the plan's t = 0)
+
+    def on_status(msg) -> None:
+        if not first_tracking and msg.state == ControllerStatus.STATE_TRACKING:
+            first_tracking.append(_stamp_s(msg))
+    ros.node.create_subscription(ControllerStatus, "/crane/controller/status", on_status, 50)
     plan_client = ros.node.create_client(PlanMove, "/crane/plan_move")
     action = ActionClient(ros.node, ExecuteMove, "/crane/execute_move")
     _wait(ros, harness, lambda: bool(joints), startup_timeout_s, "joint_states", "sim_node")
@@ -212,7 +219,14 @@ def _execute(spec: RunSpec, harness: Harness, ros, res: RunResult, startup_timeo
                           next(p for p in harness.procs if p.name == "controller_node").tail(30))
     t_move = time.monotonic()
     t_accept_sim = _stamp_s(joints[-1])
-    info["move_start"] = t_accept_sim  # the controller starts the plan at its next step
+    # the plan's t = 0 is the controller's first TRACKING step: the probe's newest joint_states at acceptance
+    # can lag it (the lockstep loop keeps holding while the action handshake runs), which would start the
+    # residual window before the plan ends
+    deadline = time.monotonic() + 30.0
+    while not first_tracking and time.monotonic() < deadline:
+        _check(harness)
+        ros.executor.spin_once(timeout_sec=0.05)
+    info["move_start"] = first_tracking[0] if first_tracking else t_accept_sim
     _set_run_info(ros, harness, info, startup_timeout_s)
     rf = handle.get_result_async()
     wall_budget = 60.0 + 10.0 * (plan.duration + extra)

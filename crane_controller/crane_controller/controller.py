@@ -92,6 +92,7 @@ class Controller:
                 raise ValueError("control_law: pole_placement ([alfares]) needs a two-axis crane with force drives")
         self.state, self.message = IDLE, ""
         self.reference: Reference | None = None
+        self._start_at_next_update = False
         self.t_start = 0.0
         self.v_int = {a: 0.0 for a in self.axes}
         self.v_prev = {a: 0.0 for a in self.axes}
@@ -100,11 +101,14 @@ class Controller:
         self._initialised = False
 
     # ---- commands from outside ---------------------------------------------------------------------------
-    def start(self, reference: Reference, t: float) -> None:
-        """Begin tracking ``reference`` (times relative to ``t``)."""
+    def start(self, reference: Reference, t: float | None = None) -> None:
+        """Begin tracking ``reference`` (times relative to ``t``; None: from the next :meth:`update`, so the
+        plan's first interval is the first command applied — a node that starts a move between two steps
+        would otherwise skip it, and open loop that missing a_0·dt of speed stays a position error)."""
         if self.cfg.law == "feedforward" and self.mode == FORCE:
             reference = with_held_sway(reference, self.rope_length, self.crane.gravity)
         self.reference, self.t_start = reference, t
+        self._start_at_next_update = t is None
         self.state, self.message = TRACKING, ""
         if self.cfg.law == "pole_placement":
             acc = [float(np.max(np.abs(reference.axes[a]["acceleration"]))) if a in reference.axes else 0.0
@@ -115,7 +119,7 @@ class Controller:
         """Controlled stop from the current motion at the deceleration limit."""
         vel = {a: (self.v_int[a] if self.mode == VELOCITY else meas[a].velocity) for a in self.axes}
         ref = supervisor.stop_reference({a: meas[a].position for a in self.axes}, vel, self.limits, self.dt)
-        self.reference, self.t_start = ref, t
+        self.reference, self.t_start, self._start_at_next_update = ref, t, False
         self.state, self.message = STOPPING, why
         self._fault_after_stop = fault
 
@@ -148,6 +152,8 @@ class Controller:
         if self.reference is None:
             self.reference = hold({a: meas[a].position for a in self.axes})
             self.t_start = t
+        if self._start_at_next_update:
+            self.t_start, self._start_at_next_update = t, False
         if not sway_ok and self.needs_sway and self.state in (IDLE, TRACKING):
             self.stop(t, meas, why_not or "sway estimate missing", fault=True)
         tau = t - self.t_start

@@ -136,7 +136,7 @@ class ControllerNode(Node):
             self.get_logger().error(f"reference rejected: {exc}")
             self.core.message = f"reference rejected: {exc}"
             return
-        self.core.start(ref, self.meas_t)
+        self.core.start(ref)  # from the next step: the plan's first interval is applied
 
     def _on_stop(self, req, res):
         if self.meas is None:
@@ -260,7 +260,7 @@ class ControllerNode(Node):
         self.goal = gh
         self.stop_reason = ""
         self.monitor = MoveMonitor(ref.goal, tol, ref.duration, period, timeout, self.meas_t)
-        self.core.start(ref, self.meas_t)
+        self.core.start(ref)  # from the next step: the plan's first interval is applied
         result = await self.done
         return result
 
