@@ -44,8 +44,10 @@ from .sim_messages import StateMessages
 from .simulator import CraneSimulator
 
 #: joint_states and state_truth: reliable and transient-local, so a node that starts late (a controller, the
-#: planner) still gets the current lockstep state, which is only published once; depth 10 for the live stream
-STATE_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+#: planner) still gets the current lockstep state, which is only published once. Depth 100 (2 s at a 20 ms period):
+#: a reader outside the lockstep loop (the recorder) may lag that far behind without losing a state; a late joiner
+#: gets up to 100 older states first (the controller answers only the newest stamp)
+STATE_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 _MODES = {AxisCommand.MODE_VELOCITY: "velocity", AxisCommand.MODE_ACCELERATION: "acceleration",
