@@ -1,0 +1,42 @@
+"""The repository documents itself: README parameter tables match the declarations, and nothing cites a path
+outside the repository or a paper by an internal number."""
+from __future__ import annotations
+
+import re
+import subprocess
+from pathlib import Path
+
+from crane_bringup import docs_tables
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def test_readme_parameter_tables_match_the_declarations():
+    found = docs_tables.tables()
+    assert {"sim_node", "planner_node", "estimator_node", "controller_node"} <= set(found), sorted(found)
+    bad = docs_tables.out_of_step((ROOT / "README.md").read_text())
+    assert not bad, ("README parameter tables out of step (fix with ./crane shell -c "
+                     "\"python -m crane_bringup.docs_tables --write\"): " + "; ".join(f"{k}: {v}" for k, v in bad.items()))
+
+
+#: a path outside the repository, the design contract it came from, or a paper named by an internal number
+OUTSIDE = re.compile(r"\.\./shared|shared/(?:seeds|notes|DESIGN)|DESIGN\.md|\bseeds?/|\bnotes/\d|[Ss]eed 00[0-4]"
+                     r"|(?<![\w.\-:/\[,])00[0-4](?!\d|\.\d|\w)")
+
+
+def test_nothing_cites_outside_the_repository():
+    files = subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True, check=True).stdout.split()
+    hits = []
+    for name in files:
+        path = ROOT / name
+        if path.suffix not in (".py", ".md", ".yaml", ".xml", ".msg", ".srv", ".action", ".txt", ".toml", "") \
+                or not path.is_file() or name.startswith("bags/") and path.suffix not in (".md",):
+            continue
+        try:
+            text = path.read_text()
+        except UnicodeDecodeError:
+            continue
+        for i, line in enumerate(text.splitlines(), 1):
+            if OUTSIDE.search(line) and "test_bringup_docs.py" not in name:
+                hits.append(f"{name}:{i}: {line.strip()[:100]}")
+    assert not hits, f"{len(hits)} lines cite outside the repo or a paper by number:\n" + "\n".join(hits[:40])
