@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import math
+import sys
 import time
 import traceback
 from dataclasses import asdict, dataclass, field
@@ -139,10 +140,12 @@ def _execute(spec: RunSpec, harness: Harness, ros, res: RunResult, startup_timeo
     latched = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
     joints = ros.collect(JointState, "/crane/joint_states", latched)
     first_tracking: list[float] = []  # sim time of the controller's first TRACKING step (the plan's t = 0)
+    last_status: list = []  # the newest ControllerStatus
 
     def on_status(msg) -> None:
         if not first_tracking and msg.state == ControllerStatus.STATE_TRACKING:
             first_tracking.append(_stamp_s(msg))
+        last_status[:] = [msg]
     ros.node.create_subscription(ControllerStatus, "/crane/controller/status", on_status, 50)
     plan_client = ros.node.create_client(PlanMove, "/crane/plan_move")
     action = ActionClient(ros.node, ExecuteMove, "/crane/execute_move")
@@ -207,9 +210,15 @@ def _execute(spec: RunSpec, harness: Harness, ros, res: RunResult, startup_timeo
     period = 2 * math.pi / plan.design_frequency if plan.design_frequency > 0 else 3.0
     extra = spec.duration or (3 * period * math.sqrt(max(spec.rope_factor, 1.0)) + 1.0)
     goal_msg.timeout_s = plan.duration + extra + 5.0
+    handle = None
     for _ in range(20):
         gf = action.send_goal_async(goal_msg)
-        _wait(ros, harness, gf.done, 60.0, "execute_move to accept the goal", "controller_node")
+        # Fast DDS may drop the goal *response* ("failed to send response (timeout)") while the server accepted
+        # and runs the goal: then the controller's status shows the move, and its outcome is taken from there
+        _wait(ros, harness, lambda: gf.done() or bool(first_tracking), 60.0, "execute_move to accept the goal",
+              "controller_node")
+        if not gf.done():
+            break
         handle = gf.result()
         if handle.accepted:
             break
@@ -228,8 +237,13 @@ def _execute(spec: RunSpec, harness: Harness, ros, res: RunResult, startup_timeo
         ros.executor.spin_once(timeout_sec=0.05)
     info["move_start"] = first_tracking[0] if first_tracking else t_accept_sim
     _set_run_info(ros, harness, info, startup_timeout_s)
-    rf = handle.get_result_async()
     wall_budget = 60.0 + 10.0 * (plan.duration + extra)
+    if handle is None or not handle.accepted:  # the goal response was lost; the move runs (see above)
+        print(f"run_scenario: {spec.name}: execute_move's goal response was lost (DDS); the outcome is taken "
+              f"from controller/status", file=sys.stderr, flush=True)
+        rf = _StatusOutcome(last_status, ControllerStatus)
+    else:
+        rf = handle.get_result_async()
     while not rf.done():
         if kill_after_s is not None and time.monotonic() - t_move > kill_after_s:
             victim = next(p for p in harness.procs if p.name == kill_node)
@@ -259,3 +273,25 @@ def _execute(spec: RunSpec, harness: Harness, ros, res: RunResult, startup_timeo
     ros.spin_for(0.3)  # the last messages reach the recorder
     if not rec.alive():
         raise NodeFailure("record", f"exited with code {rec.popen.returncode}", rec.tail(30))
+
+
+class _StatusOutcome:
+    """A stand-in for an action result future when the goal response was lost: done once the controller's
+    status leaves TRACKING/STOPPING; the result fields it cannot know are NaN and the message says so."""
+
+    def __init__(self, last_status: list, status_type):
+        self._last, self._t = last_status, status_type
+
+    def done(self) -> bool:
+        return bool(self._last) and self._last[0].state not in (self._t.STATE_TRACKING, self._t.STATE_STOPPING)
+
+    def result(self):
+        from types import SimpleNamespace
+
+        st = self._last[0]
+        ok = st.state == self._t.STATE_IDLE
+        nan = float("nan")
+        return SimpleNamespace(result=SimpleNamespace(
+            success=ok, message=f"goal response lost; controller {'idle' if ok else 'in FAULT'} after the move"
+                                f"{': ' + st.message if st.message else ''}",
+            final_position_error=abs(st.position_error), residual_sway=nan, move_time=nan))

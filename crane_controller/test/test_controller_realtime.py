@@ -20,17 +20,17 @@ def test_realtime_controller_damps_an_initial_swing(harness, ros):
     harness.start("crane_sim", "sim_node", params={"crane": "hoang_lab", "mode": "realtime",
                                                    "initial_sway_x": math.radians(5.0), "imu_rate": 100.0})
     harness.start("crane_estimator", "estimator_node", params={"crane": "hoang_lab"})
-    harness.start("crane_controller", "controller_node", params={"crane": "hoang_lab", "mode": "realtime"})
     cmds = ros.collect(AxisCommand, "/crane/cmd", 1000)
     sways = ros.collect(SwayEstimate, "/crane/sway", 1000)
     truth = ros.collect(CraneState, "/crane/state_truth", 1000)
+    # the swing is there before the controller starts (the realtime sim runs from its start)
+    ros.spin_until(lambda: any(abs(m.sway_x) > math.radians(4.0) for m in truth), 60, "the initial 5 deg swing")
+    harness.start("crane_controller", "controller_node", params={"crane": "hoang_lab", "mode": "realtime"})
     ros.spin_until(lambda: len(cmds) > 20, 60, "realtime cmds")
     t_start = _t(truth[-1])
     period = 2 * math.pi / math.sqrt(9.81 / 1.2)
     ros.spin_until(lambda: _t(truth[-1]) > t_start + 4 * period, 60, "four periods of sim time")
     late = [abs(m.sway_x) for m in truth if _t(m) > t_start + 3 * period]
-    early = [abs(m.sway_x) for m in truth if _t(m) < t_start + 0.5]
-    assert max(early) > math.radians(2.0)  # the swing was there
     assert math.degrees(max(late)) < 0.2  # and is gone
     stamps = {_t(s) for s in sways}
     answered = [c for c in cmds if _t(c) in stamps]
