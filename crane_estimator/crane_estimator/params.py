@@ -26,8 +26,10 @@ PARAMS = ParamTable("estimator_node", "hook sway angle and rate from hook/imu an
           min_inclusive=False),
     Param("hold_for_joints", True, "process an IMU sample once joint_states up to its measurement time are in "
           "(deterministic whatever the DDS delivery order; adds at most one joint period of delay)"),
-    Param("hold_limit_s", 0.05, "hold_for_joints: process anyway when a held sample is this much older than the "
-          "newest IMU sample (message time) or has waited this long (wall time)", unit="s", min=0.0),
+    Param("hold_limit_s", 0.5, "hold_for_joints: process anyway when a held sample is this much older than the "
+          "newest IMU sample (message time) or has waited this long (wall time); only reached when joint_states "
+          "stop or lag (0.05 s let a loaded machine release samples early, so replays differed)", unit="s",
+          min=0.0),
     Param("wall_timeout", False, "also detect IMU silence on the wall clock (off by default: in lockstep the "
           "simulator waits for its commands); message time (joint_states stamps) is always checked"),
     Param("converge_time_s", 1.0, "good IMU time before valid = true", unit="s", min=0.0),
