@@ -8,10 +8,6 @@ from pathlib import Path
 from typing import Iterator, NoReturn
 
 
-class CliError(Exception):
-    """A user error on the command line: printed as ``prog: message``, exit code 2."""
-
-
 def fail(message: str, prog: str | None = None) -> NoReturn:
     """Print ``prog: message`` on stderr and exit with code 2."""
     print(f"{prog or Path(sys.argv[0]).name}: {message}", file=sys.stderr, flush=True)
