@@ -108,14 +108,17 @@ NODE = textwrap.dedent("""
 """)
 
 
-def _run(*args: str):
-    env = {"ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "ROS_DOMAIN_ID": "97"}
+def _run_on(domain_id: int, *args: str):
+    env = {"ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "ROS_DOMAIN_ID": str(domain_id)}
     import os
     return subprocess.run([sys.executable, "-c", NODE, *args], capture_output=True, text=True, timeout=60,
                           env={**os.environ, **env})
 
 
-def test_node_declares_descriptors_and_refuses_set_and_bad_values():
+def test_node_declares_descriptors_and_refuses_set_and_bad_values(harness):
+    def _run(*args: str):  # on the module's own (locked) ROS_DOMAIN_ID
+        return _run_on(harness.domain_id, *args)
+
     r = _run("--ros-args", "-p", "rate:=10")
     assert r.returncode == 0, r.stderr
     assert "VALUES 10.0 2 True 100.0" in r.stdout and "SET False" in r.stdout
