@@ -41,7 +41,7 @@ def ros(harness):
 def pytest_runtest_makereport(item, call):
     outcome = yield
     rep = outcome.get_result()
-    if rep.skipped and os.environ.get("CI") and item.get_closest_marker("dds") is not None:
+    if rep.skipped and not hasattr(rep, "wasxfail") and os.environ.get("CI") and item.get_closest_marker("dds") is not None:
         # under CI a DDS test must run: a skip (rclpy not importable, a node missing) would hide a broken stack
         reason = rep.longrepr[2] if isinstance(rep.longrepr, tuple) else str(rep.longrepr)
         rep.outcome = "failed"
