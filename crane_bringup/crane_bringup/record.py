@@ -69,6 +69,9 @@ class RecorderNode(Node):
         # SIGINT/SIGTERM only set a flag: the default handlers raise inside whatever runs, which can be the middle
         # of writing a record (a corrupt last chunk); a timer ends the node between two messages instead
         self._stop_signal = 0
+        #: a stop signal ends the spin by raising SystemExit from a timer (run_node's loop); main()'s events loop
+        #: sets False: EventsExecutor reports an exception from a callback as FATAL before passing it on
+        self.exit_by_raise = True
         for sig in (signal.SIGINT, signal.SIGTERM):
             signal.signal(sig, self._on_signal)
         self.create_timer(0.05, self._check_stop)
@@ -98,7 +101,8 @@ class RecorderNode(Node):
     def _check_stop(self) -> None:
         if self._stop_signal:
             self.close()
-            raise SystemExit(0)
+            if self.exit_by_raise:  # run_node's spin: SystemExit ends it; the events loop checks the flag itself
+                raise SystemExit(0)
 
     def _selected(self, name: str) -> bool:
         if self.exclude is not None and self.exclude.search(name):
@@ -195,6 +199,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{RECORD_PARAMS.node}: invalid parameter: {exc}", file=sys.stderr, flush=True)
         rclpy.try_shutdown()
         return 2
+    node.exit_by_raise = False
     ex = EventsExecutor()
     ex.add_node(node)
     try:

@@ -6,13 +6,19 @@ Subscribes (namespace ``/crane``) ``joint_states`` (sensor_msgs/JointState, reli
 (crane_msgs/ControllerStatus) every step. Serves the ``execute_move`` action (crane_msgs/action/ExecuteMove)
 and ``stop`` (std_srvs/Trigger: controlled stop); calls ``plan_move`` for goals without a trajectory.
 
-Lockstep protocol (``mode:=lockstep``): each joint_states stamp t_k is answered exactly once, by a cmd with
-header.stamp = t_k. Laws that use the sway wait for the estimate that belongs to step k: the sim publishes the
-step's IMU samples before joint_states, so the estimate with the newest IMU stamp ≤ t_k (the IMU grid point
-floor(t_k·rate)/rate) must have arrived; it is waited for at most ``lockstep_sway_wait_s`` of wall clock, then
-the step is answered with the latest estimate (counted). Old stamps (the transient-local history) are not
-answered. Watchdog: in lockstep the sway age is measured in sim time (t_k − estimate stamp) and joint_states
-silence is not a fault (the plant waits for the answer); in realtime both ages are wall-clock time. ``mode:=realtime``: a step runs on each sway estimate (at most one per half control
+Lockstep protocol (``mode:=lockstep``, :class:`~.lockstep.LockstepGate`): each joint_states stamp t_k is answered
+once, by a cmd with header.stamp = t_k. While an estimator publishes ``sway`` (or the law needs it) the answer
+waits for the estimate of step k — the sim publishes the step's IMU samples before joint_states, so the
+estimate with the newest IMU stamp ≤ t_k (the IMU grid point floor(t_k·rate)/rate) — at most
+``lockstep_sway_wait_s`` of wall clock; then the step is answered with the latest estimate (counted, and later
+steps do not wait until estimates are current again). So the estimator is never more than a step behind the
+plant, and a run is the same however loaded the machine is. Old stamps (the transient-local history) are not
+answered. The last answer is repeated (same stamp; backing off from 0.25 s to 2 s) while no newer state comes:
+an answer sent while the sim's cmd subscription was not yet matched is otherwise lost and the plant holds for
+ever. Watchdog: in lockstep the sway age is measured in sim time (t_k − estimate stamp) and joint_states
+silence is not a fault (the plant waits for the answer); in realtime both ages are wall-clock time. Health
+(``/diagnostics``, once per second): state, law, late answers, repeated answers.
+``mode:=realtime``: a step runs on each sway estimate (at most one per half control
 period) and on a timer when estimates stop; the cmd stamp is the estimate's IMU stamp.
 """
 from __future__ import annotations
@@ -22,6 +28,7 @@ import time
 
 from crane_description import load
 from crane_description.ros_params import declare_parameters, run_node
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -33,6 +40,7 @@ from crane_msgs.action import ExecuteMove
 from crane_msgs.msg import AxisCommand, ControllerStatus, Reference as ReferenceMsg, SwayEstimate
 from crane_msgs.srv import PlanMove
 
+from .lockstep import LockstepGate
 from .controller import FAULT, IDLE, STOPPING, TRACKING, Controller, ControllerConfig
 from .move import MoveMonitor
 from .params import PARAMS
@@ -41,6 +49,10 @@ from .ros_convert import stamp_s, to_stamp, trajectory_to_reference
 from .smc import SmcGains
 from .types import AxisMeas, Sway
 
+#: writer history of cmd and status: 10 s of 50 Hz steps, so a subscriber outside the lockstep loop (the
+#: recorder) whose receive thread is starved for a while under load loses nothing (a KEEP_LAST writer drops
+#: unacknowledged samples once its history is full)
+OUT_DEPTH = 500
 STATE_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 _MODE = {"velocity": AxisCommand.MODE_VELOCITY, "force": AxisCommand.MODE_FORCE,
          "acceleration": AxisCommand.MODE_ACCELERATION}
@@ -66,23 +78,22 @@ class ControllerNode(Node):
         self.meas: dict[str, AxisMeas] | None = None
         self.meas_t = -math.inf
         self.meas_wall = time.monotonic()
-        self.answered = -math.inf
-        self.pending: float | None = None
-        self.pending_wall = 0.0
+        self.gate = LockstepGate(self.imu_rate, p["lockstep_sway_wait_s"])
+        self.sway_source = False  #: an estimator publishes sway (refreshed by the timer): lockstep waits for it
         self.sway: dict[str, Sway] | None = None
         self.sway_valid = False
         self.sway_t = -math.inf
         self.sway_wall = -math.inf
-        self.late_sway = 0
         self.last_step_wall = 0.0
         self.last_cmd: AxisCommand | None = None
-        self.resent = False
         self.goal = None
         self.monitor: MoveMonitor | None = None
         self.done: Future | None = None
         self.stop_reason = ""
-        self.cmd_pub = self.create_publisher(AxisCommand, "cmd", 10)
-        self.status_pub = self.create_publisher(ControllerStatus, "controller/status", 10)
+        self.cmd_pub = self.create_publisher(AxisCommand, "cmd", OUT_DEPTH)
+        self.status_pub = self.create_publisher(ControllerStatus, "controller/status", OUT_DEPTH)
+        self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        self.create_timer(p["diagnostics_period_s"], self._publish_diagnostics)
         self.create_subscription(JointState, "joint_states", self._on_joints, STATE_QOS)
         self.create_subscription(SwayEstimate, "sway", self._on_sway, 100)
         self.create_subscription(ReferenceMsg, "reference", self._on_reference, 10)
@@ -108,8 +119,7 @@ class ControllerNode(Node):
         self.meas, self.meas_t, self.meas_wall = m, t, time.monotonic()
         if self.core.state == FAULT and self.core.message.startswith("joint_states"):
             self.core.state, self.core.message = IDLE, "recovered: " + self.core.message
-        if self.lockstep:
-            self.pending, self.pending_wall = t, time.monotonic()
+        if self.lockstep and self.gate.on_state(t, time.monotonic()):
             self._try_answer()
 
     def _on_sway(self, msg: SwayEstimate) -> None:
@@ -118,6 +128,7 @@ class ControllerNode(Node):
         self.sway = {"x": Sway(msg.sway_x, msg.sway_x_rate), "y": Sway(msg.sway_y, msg.sway_y_rate)} if ok else None
         self.sway_valid, self.sway_t, self.sway_wall = ok, max(self.sway_t, t), time.monotonic()
         if self.lockstep:
+            self.gate.on_sway(self.sway_t)
             self._try_answer()
         elif self.meas is not None and time.monotonic() - self.last_step_wall > 0.5 * self.p["control_period"]:
             self._step(self.meas_t, stamp=t)
@@ -148,30 +159,22 @@ class ControllerNode(Node):
         return res
 
     # ---- stepping ----------------------------------------------------------------------------------------
-    def _needed_sway_stamp(self, t: float) -> float:
-        return math.floor(t * self.imu_rate + 1e-6) / self.imu_rate - 1e-6
-
-    def _try_answer(self, force: bool = False) -> None:
-        t = self.pending
-        if t is None or t <= self.answered:
+    def _try_answer(self) -> None:
+        if self.gate.pending is None:
             return
         if self.cmd_pub.get_subscription_count() == 0:
             return  # nobody takes cmd yet (DDS matching): an answer now would be lost; the timer retries
-        if self.core.needs_sway and not force and self.sway_t < self._needed_sway_stamp(t):
-            return
-        if force:
-            self.late_sway += 1
-        self.pending = None
-        self._step(t, stamp=t)
+        t = self.gate.ready(self.sway_t, self.core.needs_sway or self.sway_source, time.monotonic())
+        if t is not None:
+            self._step(t, stamp=t)
 
     def _on_timer(self) -> None:
         now = time.monotonic()
-        if self.lockstep and self.pending is not None and now - self.pending_wall >= self.p["lockstep_sway_wait_s"]:
-            self._try_answer(force=True)
-        if (self.lockstep and self.last_cmd is not None and self.pending is None
-                and now - self.last_step_wall > 0.25 and now - self.meas_wall > 0.25 and not self.resent):
-            self.cmd_pub.publish(self.last_cmd)  # the same answer again, in case the first was lost while matching
-            self.resent = True
+        if self.lockstep:
+            self.sway_source = self.count_publishers(self.resolve_topic_name("sway")) > 0
+            self._try_answer()  # a sway wait that ran out, or a cmd subscriber that matched since
+            if self.last_cmd is not None and self.gate.resend_due(now):
+                self.cmd_pub.publish(self.last_cmd)  # the same answer again: the first may have been lost
         # realtime only: in lockstep the plant cannot move without our answer, so a silent (or CPU-starved) sim
         # is waited for, not a fault
         if not self.lockstep and self.meas is not None and now - self.meas_wall > self.p["state_timeout_s"]:
@@ -195,7 +198,6 @@ class ControllerNode(Node):
 
     def _step(self, t: float, stamp: float) -> None:
         self.last_step_wall = time.monotonic()
-        self.answered = max(self.answered, t)
         ok, why = self._sway_ok(t) if self.core.needs_sway else (True, "")
         before = self.core.state
         out = self.core.update(t, self.meas, self.sway if self.sway_valid else None, ok, why)
@@ -207,7 +209,7 @@ class ControllerNode(Node):
         cmd.trolley = float(out.values.get("trolley", 0.0))
         cmd.bridge = float(out.values.get("bridge", 0.0))
         self.cmd_pub.publish(cmd)
-        self.last_cmd, self.resent = cmd, False
+        self.last_cmd = cmd
         self._publish_status(t, out)
         self._supervise_goal(t, out)
 
@@ -225,6 +227,25 @@ class ControllerNode(Node):
             s.command_trolley = float(out.values.get("trolley", 0.0))
             s.command_bridge = float(out.values.get("bridge", 0.0))
         self.status_pub.publish(s)
+
+    def _publish_diagnostics(self) -> None:
+        c = self.core
+        st = DiagnosticStatus(name="crane_controller: controller_node", hardware_id=self.crane.name)
+        names = {IDLE: "idle", TRACKING: "tracking", STOPPING: "stopping", FAULT: "fault"}
+        st.level = DiagnosticStatus.ERROR if c.state == FAULT else (
+            DiagnosticStatus.WARN if self.gate.stalled else DiagnosticStatus.OK)
+        st.message = c.message if c.state == FAULT else (
+            "waiting for joint_states" if self.meas is None else names.get(c.state, str(c.state)))
+        if self.gate.stalled and c.state != FAULT:
+            st.message += "; lockstep: answering without the step's sway estimate"
+        values = [("state", names.get(c.state, str(c.state))), ("control_law", c.cfg.law),
+                  ("mode", self.p["mode"]), ("command_mode", c.mode), ("newest_state_t", f"{self.meas_t:.3f}"),
+                  ("late_sway_answers", self.gate.late_answers), ("repeated_answers", self.gate.resends),
+                  ("waiting_for_sway", self.lockstep and (c.needs_sway or self.sway_source))]
+        st.values = [KeyValue(key=k, value=str(v)) for k, v in values]
+        arr = DiagnosticArray(status=[st])
+        arr.header.stamp = self.get_clock().now().to_msg()
+        self.diag_pub.publish(arr)
 
     # ---- execute_move ------------------------------------------------------------------------------------
     def _on_goal(self, goal) -> GoalResponse:

@@ -27,8 +27,11 @@ PARAMS = ParamTable("controller_node", "anti-sway controller: control laws, supe
           min_inclusive=False),
     Param("sway_timeout_s", 0.3, "sway estimate age before a controlled stop (sim time in lockstep)", unit="s",
           min=0.0, min_inclusive=False),
-    Param("lockstep_sway_wait_s", 0.05, "lockstep: longest wall-clock wait for the step's sway estimate",
+    Param("lockstep_sway_wait_s", 0.5, "lockstep: longest wall-clock wait for the step's sway estimate (then "
+          "answered with the latest one; later steps do not wait until estimates are current again)",
           unit="s", min=0.0),
+    Param("diagnostics_period_s", 1.0, "period of the /diagnostics status", unit="s", min=0.0,
+          min_inclusive=False),
     Param("position_tolerance", 0.005, "execute_move default goal tolerance", unit="m", min=0.0,
           min_inclusive=False),
     Param("plan_method", "zvd", "execute_move without a method: plan with this PlanMove method"),

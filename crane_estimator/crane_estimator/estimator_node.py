@@ -37,6 +37,9 @@ from .params import PARAMS
 #: and the IMU samples of those steps would be estimated with the axis tracker extrapolated from stale readings
 IMU_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
 JOINTS_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+#: writer history of sway: 10 s of 200 Hz estimates, for a subscriber outside the lockstep loop (the recorder) whose
+#: receive thread is starved under load (a KEEP_LAST writer drops samples not yet acknowledged once it is full)
+SWAY_DEPTH = 2000
 REJECT_KEYS = ("non_finite", "stamp_backwards", "stamp_repeated", "stamp_late", "wrong_frame")
 
 
@@ -82,7 +85,7 @@ class EstimatorNode(Node):
         self.received = 0
         self._last_wall = None
         self._rate_t0, self._rate_n0 = time.monotonic(), 0
-        self.sway_pub = self.create_publisher(SwayEstimate, "sway", 100)
+        self.sway_pub = self.create_publisher(SwayEstimate, "sway", SWAY_DEPTH)
         self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
         self._imu_sub = self.create_subscription(Imu, "hook/imu", self._on_imu, IMU_QOS)
         self._js_sub = self.create_subscription(JointState, "joint_states", self._on_joints, JOINTS_QOS)

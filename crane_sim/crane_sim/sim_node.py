@@ -44,10 +44,13 @@ from .sim_messages import StateMessages
 from .simulator import CraneSimulator
 
 #: joint_states and state_truth: reliable and transient-local, so a node that starts late (a controller, the
-#: planner) still gets the current lockstep state, which is only published once. Depth 100 (2 s at a 20 ms period):
-#: a reader outside the lockstep loop (the recorder) may lag that far behind without losing a state; a late joiner
-#: gets up to 100 older states first (the controller answers only the newest stamp)
-STATE_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+#: planner) still gets the current lockstep state, which is only published once (a late joiner gets as many older
+#: states as its own reader depth; the controller answers only the newest stamp). Writer depths: a KEEP_LAST writer
+#: drops samples no reader has acknowledged once its history is full, so a reader outside the lockstep loop (the
+#: recorder) whose receive thread is starved under load loses messages after depth samples; 500 states and 2000
+#: IMU samples are 10 s of sim time at a 20 ms period and a 200 Hz IMU
+STATE_QOS = QoSProfile(depth=500, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+IMU_DEPTH = 2000
 LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 _MODES = {AxisCommand.MODE_VELOCITY: "velocity", AxisCommand.MODE_ACCELERATION: "acceleration",
@@ -83,7 +86,7 @@ class SimNode(Node):
         self._next_marker_t = 0.0
 
         self.joint_pub = self.create_publisher(JointState, "joint_states", STATE_QOS)
-        self.imu_pub = self.create_publisher(Imu, "hook/imu", 100)
+        self.imu_pub = self.create_publisher(Imu, "hook/imu", IMU_DEPTH)
         self.truth_pub = self.create_publisher(CraneState, "state_truth", STATE_QOS)
         self.marker_pub = self.create_publisher(MarkerArray, "visualization", LATCHED_QOS)
         self.clock_pub = self.create_publisher(Clock, "/clock", 10)

@@ -1,0 +1,72 @@
+"""LockstepGate (ROS-free): when controller_node answers a held lockstep state."""
+import pytest
+
+from crane_controller.lockstep import LockstepGate
+
+RATE = 200.0  # Hz IMU: estimates on a 5 ms grid
+
+
+def gate(**kw) -> LockstepGate:
+    return LockstepGate(imu_rate=RATE, sway_wait_s=0.5, **kw)
+
+
+def test_each_stamp_is_answered_once_and_older_stamps_never():
+    g = gate()
+    assert g.on_state(0.02, wall=0.0)
+    assert g.ready(sway_t=0.02, wait_for_sway=True, wall=0.0) == 0.02
+    assert not g.on_state(0.02, wall=0.1)  # the same stamp again (a repeated delivery)
+    assert not g.on_state(0.0, wall=0.1)  # the transient-local history of a late joiner
+    assert g.ready(sway_t=0.02, wait_for_sway=True, wall=0.1) is None
+
+
+def test_answer_waits_for_the_estimate_of_the_steps_imu_grid_point():
+    g = gate()
+    g.on_state(0.04, wall=0.0)
+    # the step's newest IMU sample is stamped 0.040: the estimate of 0.035 is not enough
+    assert g.ready(sway_t=0.035, wait_for_sway=True, wall=0.1) is None
+    assert g.ready(sway_t=0.040, wait_for_sway=True, wall=0.1) == 0.04
+    assert g.late_answers == 0
+    # off-grid state stamp (t = 0.0425): the grid point before it (0.040) is what is needed
+    g.on_state(0.0425, wall=0.2)
+    assert g.ready(sway_t=0.040, wait_for_sway=True, wall=0.2) == 0.0425
+
+
+def test_without_a_sway_source_the_answer_is_immediate():
+    g = gate()
+    g.on_state(0.02, wall=0.0)
+    assert g.ready(sway_t=float("-inf"), wait_for_sway=False, wall=0.0) == 0.02
+    assert g.late_answers == 0
+
+
+def test_a_dead_estimator_costs_one_wait_then_answers_flow_until_estimates_are_current():
+    g = gate()
+    g.on_state(0.02, wall=0.0)
+    assert g.ready(0.0, True, wall=0.49) is None
+    assert g.ready(0.0, True, wall=0.5) == 0.02  # the wait ran out: answered late, gate stalled
+    assert g.stalled and g.late_answers == 1
+    for k in range(2, 6):  # later steps: no waiting while stalled, each counted late
+        g.on_state(0.02 * k, wall=0.5)
+        assert g.ready(0.0, True, wall=0.5) == pytest.approx(0.02 * k)
+    assert g.late_answers == 5
+    g.on_state(0.12, wall=0.6)
+    g.on_sway(0.12)  # estimates current again: the stall ends, and the next step waits again
+    assert not g.stalled
+    assert g.ready(0.12, True, wall=0.6) == 0.12
+    g.on_state(0.14, wall=0.7)
+    assert g.ready(0.12, True, wall=0.8) is None
+
+
+def test_the_last_answer_is_repeated_with_backoff_while_no_newer_state_comes():
+    g = gate(resend_period_s=0.25)
+    assert not g.resend_due(10.0)  # nothing answered yet: nothing to repeat
+    g.on_state(0.0, wall=0.0)
+    g.ready(0.0, False, wall=0.0)
+    assert not g.resend_due(0.2)
+    times = [w / 100 for w in range(0, 1000) if g.resend_due(w / 100)]
+    # 0.25, then +0.5, +1.0, +2.0, +2.0 ... (period doubles up to 8 x 0.25 s)
+    assert times[:5] == pytest.approx([0.25, 0.75, 1.75, 3.75, 5.75])
+    assert g.resends == len(times)
+    g.on_state(0.02, wall=9.9)  # a newer state is pending: no repeat of the old answer
+    assert not g.resend_due(10.0)
+    g.ready(0.0, False, wall=10.0)
+    assert not g.resend_due(10.1) and g.resend_due(10.25)  # a new answer restarts the schedule
