@@ -177,7 +177,8 @@ class Controller:
         if self.state == FAULT:
             for a in self.axes:
                 self.v_int[a] = 0.0
-                values[a] = 0.0 if self.mode == VELOCITY else self._force_for(a, 0.0, meas[a], sway, -self.kv * meas[a].velocity)
+                # no sway terms: in FAULT the estimate is stale or missing (a frozen angle would be a constant push)
+                values[a] = 0.0 if self.mode == VELOCITY else self._force_for(a, 0.0, meas[a], None, -self.kv * meas[a].velocity)
         elif self.cfg.law == "pole_placement" and self.state == TRACKING and use_sway:
             values, sat = self._pole_placement(refs, meas, sway)
         else:

@@ -9,8 +9,9 @@ decides, for the controller node, *when* that answer is sent:
   the one stamped with the newest IMU grid point ≤ t_k, floor(t_k·rate)/rate — so the estimator never falls
   more than a step behind the plant and a run is the same however the CPU is loaded. The wait is bounded by
   ``sway_wait_s`` of wall clock; after a wait runs out the gate is *stalled* and answers without waiting
-  until an estimate for the current step arrives again (a dead estimator costs one wait, not one per step,
-  and the law's sway watchdog, in sim time, takes over);
+  until a new estimate arrives (a dead estimator costs one wait, not one per step, and the law's sway
+  watchdog, in sim time, takes over). Before the first estimate nothing is waited for (the sim publishes no
+  IMU sample at t = 0, and the estimator may still be starting);
 - an answer is repeated every ``resend_period_s`` while no newer state comes: the cmd is volatile, so an answer
   published while the sim's subscription was not yet matched (another subscriber, e.g. the recorder, already
   was) is lost, and the sim holds for ever. Repeats carry the same stamp, which the sim treats as idempotent;
@@ -29,13 +30,14 @@ class LockstepGate:
     resend_period_s: float = 0.25  #: repeat the last answer this often while the sim has not moved on
     pending: float | None = None  #: the state stamp waiting for an answer
     answered: float = -math.inf  #: the newest stamp answered
-    stalled: bool = False  #: a sway wait ran out; answers do not wait until an estimate is current again
+    stalled: bool = False  #: a sway wait ran out; answers do not wait until a new estimate arrives
     late_answers: int = 0  #: answers sent without the step's estimate (wait ran out)
     resends: int = 0  #: repeated answers
     _pending_wall: float = 0.0
     _answer_wall: float = field(default=-math.inf)
     _last_resend_wall: float = field(default=-math.inf)
     _repeats: int = 0  #: repeats of the current answer
+    _sway_seen: float = field(default=-math.inf)  #: newest estimate stamp seen by on_sway
 
     def needed_sway_stamp(self, t: float) -> float:
         """The stamp the step-``t`` estimate carries at least: the IMU grid point at or before ``t``."""
@@ -49,18 +51,18 @@ class LockstepGate:
         return True
 
     def on_sway(self, sway_t: float) -> None:
-        """An estimate arrived (``sway_t``: newest estimate stamp): a stall ends once estimates are current."""
-        if self.stalled and self.pending is not None and sway_t >= self.needed_sway_stamp(self.pending):
-            self.stalled = False
+        """An estimate arrived (``sway_t``: newest estimate stamp): a new one ends a stall."""
+        if sway_t > self._sway_seen:
+            self._sway_seen, self.stalled = sway_t, False
 
     def ready(self, sway_t: float, wait_for_sway: bool, wall: float) -> float | None:
         """The stamp to answer now, or None (nothing pending, or its estimate is still awaited)."""
         t = self.pending
         if t is None:
             return None
-        current = sway_t >= self.needed_sway_stamp(t)
+        current = sway_t >= self.needed_sway_stamp(t) or not math.isfinite(sway_t)
         if current:
-            self.stalled = False
+            pass
         elif wait_for_sway and not self.stalled:
             if wall - self._pending_wall < self.sway_wait_s:
                 return None

@@ -64,3 +64,21 @@ def test_sway_watchdog_does_not_stop_or_fault_feedforward():
     ps.start(reference.from_plan(p, CRANE), 0.0)
     seen = {ps.update(k * DT, {"trolley": AxisMeas(0.0, 0.0)}, None, sway_ok=False).state for k in range(50)}
     assert FAULT in seen
+
+
+def test_fault_brakes_the_trolley_without_the_stale_sway_estimate():
+    """In FAULT the estimate is stale (that is why it faulted): the force brake uses no sway term, so an axis at
+    rest gets no push from a frozen angle, and a moving one is braked against its velocity."""
+    ps = Controller(CRANE, ControllerConfig(law="partial_state", control_period=DT))
+    p = plan(PlanRequest.move(1.0, method="zvd", dt=DT), CRANE)
+    ps.start(reference.from_plan(p, CRANE), 0.0)
+    still = {"trolley": AxisMeas(0.3, 0.0)}
+    for k in range(50):  # controlled stop on the watchdog's verdict, then FAULT
+        out = ps.update(k * DT, still, None, sway_ok=False, why_not="sway estimate older than 0.3 s")
+    assert out.state == FAULT
+    from crane_controller.types import Sway
+    frozen = {"x": Sway(0.1, 0.0), "y": Sway(0.0, 0.0)}  # the last estimate before the estimator died
+    at_rest = ps.update(1.0, still, frozen, sway_ok=False, why_not="sway estimate older than 0.3 s")
+    assert at_rest.values["trolley"] == pytest.approx(0.0, abs=1e-9)
+    moving = ps.update(1.02, {"trolley": AxisMeas(0.3, 0.1)}, frozen, sway_ok=False)
+    assert moving.state == FAULT and moving.values["trolley"] < 0.0  # braking against +0.1 m/s

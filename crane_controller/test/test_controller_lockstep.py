@@ -63,11 +63,12 @@ def test_with_a_sway_publisher_the_answer_waits_for_the_steps_estimate(ros, cont
     controller(lockstep_sway_wait_s=30.0)
     ros.spin_until(lambda: ros.node.count_subscribers("/crane/sway") > 0 and
                    ros.node.count_subscribers("/crane/joint_states") > 0, 60, "the controller's subscriptions")
+    est = SwayEstimate(valid=True, rope_length=0.5, natural_frequency=4.4)
+    sway.publish(est)  # an estimator that runs (before its first estimate nothing is waited for)
     ros.spin_for(0.5)  # the controller's timer has seen the sway publisher
     joints.publish(_state(0.5))
     ros.spin_for(2.0)
     assert not [m for m in cmds if _stamp(m) == 0.5], "answered before the step's estimate arrived"
-    est = SwayEstimate(valid=True, rope_length=0.5, natural_frequency=4.4)
     est.header.stamp.sec, est.header.stamp.nanosec = 0, 495_000_000  # the IMU grid point before 0.5 s: too old
     sway.publish(est)
     ros.spin_for(1.0)

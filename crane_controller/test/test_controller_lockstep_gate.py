@@ -38,8 +38,9 @@ def test_without_a_sway_source_the_answer_is_immediate():
     assert g.late_answers == 0
 
 
-def test_a_dead_estimator_costs_one_wait_then_answers_flow_until_estimates_are_current():
+def test_a_dead_estimator_costs_one_wait_then_answers_flow_until_a_new_estimate():
     g = gate()
+    g.on_sway(0.0)
     g.on_state(0.02, wall=0.0)
     assert g.ready(0.0, True, wall=0.49) is None
     assert g.ready(0.0, True, wall=0.5) == 0.02  # the wait ran out: answered late, gate stalled
@@ -48,12 +49,20 @@ def test_a_dead_estimator_costs_one_wait_then_answers_flow_until_estimates_are_c
         g.on_state(0.02 * k, wall=0.5)
         assert g.ready(0.0, True, wall=0.5) == pytest.approx(0.02 * k)
     assert g.late_answers == 5
-    g.on_state(0.12, wall=0.6)
-    g.on_sway(0.12)  # estimates current again: the stall ends, and the next step waits again
+    g.on_sway(0.0)  # the same estimate again: still stalled
+    assert g.stalled
+    g.on_sway(0.04)  # a new estimate (even an old step's): the stall ends, and the next step waits again
     assert not g.stalled
-    assert g.ready(0.12, True, wall=0.6) == 0.12
-    g.on_state(0.14, wall=0.7)
-    assert g.ready(0.12, True, wall=0.8) is None
+    g.on_state(0.12, wall=0.6)
+    assert g.ready(0.04, True, wall=0.7) is None
+    assert g.ready(0.12, True, wall=0.7) == 0.12
+
+
+def test_before_the_first_estimate_nothing_is_waited_for():
+    g = gate()
+    g.on_state(0.0, wall=0.0)  # the sim publishes no IMU sample at t = 0: there is no estimate of this step
+    assert g.ready(float("-inf"), True, wall=0.0) == 0.0
+    assert g.late_answers == 0 and not g.stalled
 
 
 def test_the_last_answer_is_repeated_with_backoff_while_no_newer_state_comes():
