@@ -99,6 +99,7 @@ class Controller:
         self.notch = {a: partial_state.DiscreteNotch(self.gains.notch if self.gains else None, self.dt)
                       for a in self.axes}
         self._initialised = False
+        self._fault_hold: dict[str, float] | None = None  #: FAULT on a force drive: hold here (m)
 
     # ---- commands from outside ---------------------------------------------------------------------------
     def start(self, reference: Reference, t: float | None = None) -> None:
@@ -174,11 +175,14 @@ class Controller:
         use_sway = sway_ok and self.state not in (FAULT, STOPPING) and sway is not None
         sway = sway or {}
         values, sat = {}, False
+        if self.state != FAULT:
+            self._fault_hold = None
+        elif self._fault_hold is None:  # where the axis is when the fault begins (however it was entered)
+            self._fault_hold = {a: meas[a].position for a in self.axes}
         if self.state == FAULT:
             for a in self.axes:
                 self.v_int[a] = 0.0
-                # no sway terms: in FAULT the estimate is stale or missing (a frozen angle would be a constant push)
-                values[a] = 0.0 if self.mode == VELOCITY else self._force_for(a, 0.0, meas[a], None, -self.kv * meas[a].velocity)
+                values[a] = 0.0 if self.mode == VELOCITY else self._fault_brake(a, self._fault_hold[a], meas[a])
         elif self.cfg.law == "pole_placement" and self.state == TRACKING and use_sway:
             values, sat = self._pole_placement(refs, meas, sway)
         else:
@@ -244,6 +248,15 @@ class Controller:
         ω the plan cancels (hoang_lab: 19 % higher; a time-optimal plan, exact at ω only, then leaves ~6°)."""
         s = Sway(ref.sway, ref.sway_rate)
         return self._force_for(a, ref.acceleration, AxisMeas(ref.position, ref.velocity), {SWAY_OF[a]: s}, 0.0)
+
+    def _fault_brake(self, a: str, hold_at: float, m: AxisMeas) -> float:
+        """Force drive in FAULT: hold the axis where the controlled stop ended, as a drive's brake would — a
+        critically damped spring on the rigid axis (damping m kv, stiffness m kv²/4), no friction compensation
+        and no sway terms (the estimate is stale or missing: a frozen angle would be a constant push). The
+        payload's swing still moves the axis by its reaction m_p g θ over the brake's impedance."""
+        mt = self.mass[a] - self.payload
+        u = -mt * self.kv * m.velocity - mt * self.kv**2 / 4.0 * (m.position - hold_at)
+        return self._limit(a, u, m)[0]
 
     def _force_for(self, a: str, acc: float, m: AxisMeas, sway, speed_loop: float) -> float:
         """Force realising the acceleration ``acc`` on the trolley–pendulum ([hoang2014] eqs 1–2 solved for u)."""

@@ -66,9 +66,10 @@ def test_sway_watchdog_does_not_stop_or_fault_feedforward():
     assert FAULT in seen
 
 
-def test_fault_brakes_the_trolley_without_the_stale_sway_estimate():
-    """In FAULT the estimate is stale (that is why it faulted): the force brake uses no sway term, so an axis at
-    rest gets no push from a frozen angle, and a moving one is braked against its velocity."""
+def test_fault_holds_the_trolley_where_it_stopped_without_the_stale_sway_estimate():
+    """In FAULT the estimate is stale (that is why it faulted): the force brake holds the axis where the fault
+    began and uses no sway term, so an axis at rest there gets no push from a frozen angle; a moving or
+    displaced one is pushed back."""
     ps = Controller(CRANE, ControllerConfig(law="partial_state", control_period=DT))
     p = plan(PlanRequest.move(1.0, method="zvd", dt=DT), CRANE)
     ps.start(reference.from_plan(p, CRANE), 0.0)
@@ -82,3 +83,7 @@ def test_fault_brakes_the_trolley_without_the_stale_sway_estimate():
     assert at_rest.values["trolley"] == pytest.approx(0.0, abs=1e-9)
     moving = ps.update(1.02, {"trolley": AxisMeas(0.3, 0.1)}, frozen, sway_ok=False)
     assert moving.state == FAULT and moving.values["trolley"] < 0.0  # braking against +0.1 m/s
+    pushed = ps.update(1.04, {"trolley": AxisMeas(0.32, 0.0)}, frozen, sway_ok=False)
+    assert pushed.values["trolley"] < 0.0  # 2 cm past the hold point: pushed back
+    assert ps.update(1.06, {"trolley": AxisMeas(0.28, 0.0)}, frozen, sway_ok=False).values["trolley"] == \
+        pytest.approx(-pushed.values["trolley"])  # symmetric about the hold point
