@@ -76,15 +76,27 @@ def test_bags_open_with_rosbags_and_mcap_and_lose_no_state(scenario_run, name):
         stamps = [m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for _, _, _, m in
                   make_reader(f, decoder_factories=[DecoderFactory()]).iter_decoded_messages(
                       topics=["/crane/state_truth"], log_time_order=False)]
-    # lockstep: one state per 20 ms from the first recorded to the last. Known limit (README): under load the
-    # recorder has lost a burst of ~80 ms of every topic (seen in 1 of 3 clean-clone CI runs), so at most 1 % of
-    # the states may be missing — and every gap is a whole number of steps (nothing out of the 20 ms grid)
+    # lockstep: one state per 20 ms from the first recorded to the last, none missing (the writers' histories
+    # cover 10 s of sim time of a starved recorder; this once lost bursts of ~80 ms of every topic in CI)
     steps = np.diff(np.unique(np.round(stamps, 6)))
     assert steps.size > 500
-    n = np.round(steps / 0.02)
-    assert np.allclose(steps, 0.02 * n, atol=1e-6) and np.all(n >= 1)
-    missing = int(np.sum(n - 1))
-    assert missing <= 0.01 * steps.size, f"{missing} of {steps.size + missing} lockstep states missing in the bag"
+    assert np.allclose(steps, 0.02, atol=1e-6), f"{int(np.sum(np.round(steps / 0.02) - 1))} lockstep states " \
+        f"missing in the bag (largest gap {steps.max():.3f} s)"
+    # every IMU sample on its 5 ms grid, and an estimate for every one of them up to the last estimate
+    imu = _stamps_ns(bag, "/crane/hook/imu")
+    sway = _stamps_ns(bag, "/crane/sway")
+    assert np.all(np.diff(imu) == 5_000_000), "IMU samples missing in the bag"
+    assert sway == [t for t in imu if t <= sway[-1]], "estimates missing in the bag"
+    assert len(sway) > 0.95 * len(imu)
+
+
+def _stamps_ns(bag, topic: str) -> list[int]:
+    from crane_bringup import msgdefs
+    out = []
+    for m in bagio.iter_messages(bag, [topic]):
+        h = msgdefs.deserialize(m.data, m.msgtype).header.stamp
+        out.append(h.sec * 10**9 + h.nanosec)
+    return sorted(out)
 
 
 def test_a_killed_node_is_named_and_the_partial_bag_is_readable(harness, tmp_path):
@@ -98,8 +110,6 @@ def test_a_killed_node_is_named_and_the_partial_bag_is_readable(harness, tmp_pat
     load_run(bag)  # the partial run still loads for compare
 
 
-@pytest.mark.xfail(strict=False, reason="known, not fixed: under load the live estimator's estimates can differ "
-                   "from a replay of the same bag from the move start on (3 of 5 clean-clone CI runs)")
 def test_replaying_imu_and_joints_into_a_fresh_estimator_reproduces_the_estimates(harness, ros, scenario_run):
     from crane_msgs.msg import SwayEstimate
 
@@ -131,16 +141,8 @@ def test_replaying_imu_and_joints_into_a_fresh_estimator_reproduces_the_estimate
     common = set(recorded) & set(got)
     assert len(common) >= 0.99 * len(recorded), (len(common), len(recorded))
     diffs = sorted((k, max(abs(a - b) for a, b in zip(recorded[k], got[k]))) for k in common)
-    # exact (1e-6 rad) up to the first gap in the recorded inputs; after a gap (the recorder's known burst loss
-    # under load, see the bag test above) the replayed filter saw less than the live one: within 0.01 rad
-    imu = sorted(msgdefs.deserialize(m.data, m.msgtype).header.stamp.sec * 10**9
-                 + msgdefs.deserialize(m.data, m.msgtype).header.stamp.nanosec
-                 for m in bagio.iter_messages(bag, ["/crane/hook/imu"]))
-    dt = min(b - a for a, b in zip(imu, imu[1:]))
-    gap = next((a for a, b in zip(imu, imu[1:]) if b - a > 1.5 * dt), None)
-    exact = [(k, d) for k, d in diffs if gap is None or k[0] * 10**9 + k[1] <= gap]
-    bad = [(k, d) for k, d in exact if d > 1e-6]
-    assert not bad, f"{len(bad)} of {len(exact)} estimates differ by more than 1e-6 rad; first at t = " \
+    # the live estimator was paced by lockstep (never more than a step behind) and lost nothing: the replay of
+    # its inputs gives the same numbers (1e-6 rad), however loaded the machine was during the run
+    bad = [(k, d) for k, d in diffs if d > 1e-6]
+    assert not bad, f"{len(bad)} of {len(diffs)} estimates differ by more than 1e-6 rad; first at t = " \
         f"{bad[0][0][0] + bad[0][0][1] * 1e-9:.3f} s ({bad[0][1]:.3g}), worst {max(d for _, d in bad):.3g}"
-    assert max(d for _, d in diffs) < 0.01, f"worst re-estimate difference {max(d for _, d in diffs):.3g} rad"
-

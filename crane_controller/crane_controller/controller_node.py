@@ -10,7 +10,7 @@ Lockstep protocol (``mode:=lockstep``, :class:`~.lockstep.LockstepGate`): each j
 once, by a cmd with header.stamp = t_k. While an estimator publishes ``sway`` (or the law needs it) the answer
 waits for the estimate of step k — the sim publishes the step's IMU samples before joint_states, so the
 estimate with the newest IMU stamp ≤ t_k (the IMU grid point floor(t_k·rate)/rate) — at most
-``lockstep_sway_wait_s`` of wall clock; then the step is answered with the latest estimate (counted, and later
+``lockstep_sway_wait_s`` of wall clock (5 s while the sway subscription is not matched yet); then the step is answered with the latest estimate (counted, and later
 steps do not wait until estimates are current again). So the estimator is never more than a step behind the
 plant, and a run is the same however loaded the machine is. Old stamps (the transient-local history) are not
 answered. The last answer is repeated (same stamp; backing off from 0.25 s to 2 s) while no newer state comes:
@@ -80,6 +80,7 @@ class ControllerNode(Node):
         self.meas_wall = time.monotonic()
         self.gate = LockstepGate(self.imu_rate, p["lockstep_sway_wait_s"])
         self.sway_source = False  #: an estimator publishes sway (refreshed by the timer): lockstep waits for it
+        self._sway_topic = self.resolve_topic_name("sway")
         self.sway: dict[str, Sway] | None = None
         self.sway_valid = False
         self.sway_t = -math.inf
@@ -95,7 +96,7 @@ class ControllerNode(Node):
         self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
         self.create_timer(p["diagnostics_period_s"], self._publish_diagnostics)
         self.create_subscription(JointState, "joint_states", self._on_joints, STATE_QOS)
-        self.create_subscription(SwayEstimate, "sway", self._on_sway, 100)
+        self._sway_sub = self.create_subscription(SwayEstimate, "sway", self._on_sway, 100)
         self.create_subscription(ReferenceMsg, "reference", self._on_reference, 10)
         self.create_service(Trigger, "stop", self._on_stop)
         self.plan_client = self.create_client(PlanMove, "plan_move")
@@ -164,14 +165,17 @@ class ControllerNode(Node):
             return
         if self.cmd_pub.get_subscription_count() == 0:
             return  # nobody takes cmd yet (DDS matching): an answer now would be lost; the timer retries
-        t = self.gate.ready(self.sway_t, self.core.needs_sway or self.sway_source, time.monotonic())
+        if not self.sway_source:  # asked now, not only by the timer: the first steps are paced as well
+            self.sway_source = self.count_publishers(self._sway_topic) > 0
+        t = self.gate.ready(self.sway_t, self.core.needs_sway or self.sway_source, time.monotonic(),
+                            matched=self._sway_sub.get_publisher_count() > 0)
         if t is not None:
             self._step(t, stamp=t)
 
     def _on_timer(self) -> None:
         now = time.monotonic()
         if self.lockstep:
-            self.sway_source = self.count_publishers(self.resolve_topic_name("sway")) > 0
+            self.sway_source = self.count_publishers(self._sway_topic) > 0
             self._try_answer()  # a sway wait that ran out, or a cmd subscriber that matched since
             if self.last_cmd is not None and self.gate.resend_due(now):
                 self.cmd_pub.publish(self.last_cmd)  # the same answer again: the first may have been lost

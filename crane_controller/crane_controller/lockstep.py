@@ -10,8 +10,10 @@ decides, for the controller node, *when* that answer is sent:
   more than a step behind the plant and a run is the same however the CPU is loaded. The wait is bounded by
   ``sway_wait_s`` of wall clock; after a wait runs out the gate is *stalled* and answers without waiting
   until a new estimate arrives (a dead estimator costs one wait, not one per step, and the law's sway
-  watchdog, in sim time, takes over). Before the first estimate nothing is waited for (the sim publishes no
-  IMU sample at t = 0, and the estimator may still be starting);
+  watchdog, in sim time, takes over). While the sway subscription is not yet matched to the estimator DDS
+  reports, the estimate cannot arrive, and the wait is up to ``match_wait_s`` instead (a stall there would let
+  the plant run ahead of a starting estimator). The state at t = 0 is not waited for: the sim publishes no
+  IMU sample at or before it;
 - an answer is repeated every ``resend_period_s`` while no newer state comes: the cmd is volatile, so an answer
   published while the sim's subscription was not yet matched (another subscriber, e.g. the recorder, already
   was) is lost, and the sim holds for ever. Repeats carry the same stamp, which the sim treats as idempotent;
@@ -28,6 +30,7 @@ class LockstepGate:
     imu_rate: float  #: IMU sample rate (Hz): the grid the estimates are stamped on
     sway_wait_s: float  #: longest wall-clock wait for the step's estimate
     resend_period_s: float = 0.25  #: repeat the last answer this often while the sim has not moved on
+    match_wait_s: float = 5.0  #: longest wait while the sway subscription is not matched yet
     pending: float | None = None  #: the state stamp waiting for an answer
     answered: float = -math.inf  #: the newest stamp answered
     stalled: bool = False  #: a sway wait ran out; answers do not wait until a new estimate arrives
@@ -55,16 +58,18 @@ class LockstepGate:
         if sway_t > self._sway_seen:
             self._sway_seen, self.stalled = sway_t, False
 
-    def ready(self, sway_t: float, wait_for_sway: bool, wall: float) -> float | None:
-        """The stamp to answer now, or None (nothing pending, or its estimate is still awaited)."""
+    def ready(self, sway_t: float, wait_for_sway: bool, wall: float, matched: bool = True) -> float | None:
+        """The stamp to answer now, or None (nothing pending, or its estimate is still awaited). ``matched``:
+        the sway subscription is matched to a publisher."""
         t = self.pending
         if t is None:
             return None
-        current = sway_t >= self.needed_sway_stamp(t) or not math.isfinite(sway_t)
+        needed = self.needed_sway_stamp(t)
+        current = needed < 0.0 or sway_t >= needed
         if current:
             pass
         elif wait_for_sway and not self.stalled:
-            if wall - self._pending_wall < self.sway_wait_s:
+            if wall - self._pending_wall < (self.sway_wait_s if matched else max(self.sway_wait_s, self.match_wait_s)):
                 return None
             self.stalled = True
             self.late_answers += 1

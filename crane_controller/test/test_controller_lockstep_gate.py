@@ -58,10 +58,22 @@ def test_a_dead_estimator_costs_one_wait_then_answers_flow_until_a_new_estimate(
     assert g.ready(0.12, True, wall=0.7) == 0.12
 
 
-def test_before_the_first_estimate_nothing_is_waited_for():
+def test_an_unmatched_sway_subscription_waits_longer_before_stalling():
+    g = gate(match_wait_s=5.0)
+    g.on_sway(0.0)
+    g.on_state(0.02, wall=0.0)
+    assert g.ready(0.0, True, wall=4.9, matched=False) is None  # the estimator exists but is not matched yet
+    assert g.ready(0.0, True, wall=5.0, matched=False) == 0.02
+    assert g.stalled and g.late_answers == 1
+
+
+def test_only_the_state_at_t0_is_answered_without_an_estimate():
     g = gate()
-    g.on_state(0.0, wall=0.0)  # the sim publishes no IMU sample at t = 0: there is no estimate of this step
+    g.on_state(0.0, wall=0.0)  # the sim publishes no IMU sample at or before t = 0: nothing to wait for
     assert g.ready(float("-inf"), True, wall=0.0) == 0.0
+    g.on_state(0.02, wall=0.0)  # from the first step on, the estimator paces the plant, its first estimate too
+    assert g.ready(float("-inf"), True, wall=0.1) is None
+    assert g.ready(0.02, True, wall=0.1) == 0.02
     assert g.late_answers == 0 and not g.stalled
 
 
