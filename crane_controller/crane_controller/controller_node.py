@@ -81,6 +81,7 @@ class ControllerNode(Node):
         self.gate = LockstepGate(self.imu_rate, p["lockstep_sway_wait_s"])
         self.sway_source = False  #: an estimator publishes sway (refreshed by the timer): lockstep waits for it
         self._sway_topic = self.resolve_topic_name("sway")
+        self._sway_matched = False  #: the sway subscription has been matched to a publisher (at least once)
         self.sway: dict[str, Sway] | None = None
         self.sway_valid = False
         self.sway_t = -math.inf
@@ -167,8 +168,10 @@ class ControllerNode(Node):
             return  # nobody takes cmd yet (DDS matching): an answer now would be lost; the timer retries
         if not self.sway_source:  # asked now, not only by the timer: the first steps are paced as well
             self.sway_source = self.count_publishers(self._sway_topic) > 0
+        # "not matched yet" only before the first match: an estimator that went away can stay in the graph
+        self._sway_matched = self._sway_matched or self._sway_sub.get_publisher_count() > 0
         t = self.gate.ready(self.sway_t, self.core.needs_sway or self.sway_source, time.monotonic(),
-                            matched=self._sway_sub.get_publisher_count() > 0)
+                            matched=self._sway_matched)
         if t is not None:
             self._step(t, stamp=t)
 

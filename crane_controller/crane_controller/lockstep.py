@@ -50,7 +50,9 @@ class LockstepGate:
         """A state stamped ``t`` arrived; False for a stamp already answered (not to be answered again)."""
         if t <= self.answered or (self.pending is not None and t <= self.pending):
             return False
-        self.pending, self._pending_wall = t, wall
+        if self.pending is None:  # a state superseding an unanswered one (the sim timed out) keeps the wait's start
+            self._pending_wall = wall
+        self.pending = t
         return True
 
     def on_sway(self, sway_t: float) -> None:

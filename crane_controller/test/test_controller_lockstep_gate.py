@@ -67,6 +67,16 @@ def test_an_unmatched_sway_subscription_waits_longer_before_stalling():
     assert g.stalled and g.late_answers == 1
 
 
+def test_a_sim_that_times_out_and_moves_on_does_not_restart_the_wait():
+    g = gate()
+    g.on_sway(0.0)
+    g.on_state(0.02, wall=0.0)
+    g.on_state(0.03, wall=0.3)  # the sim's cmd_timeout_s ran out: it stepped holding the last command
+    assert g.ready(0.0, True, wall=0.45) is None
+    assert g.ready(0.0, True, wall=0.5) == 0.03  # 0.5 s after the first unanswered state, not after the newest
+    assert g.stalled
+
+
 def test_only_the_state_at_t0_is_answered_without_an_estimate():
     g = gate()
     g.on_state(0.0, wall=0.0)  # the sim publishes no IMU sample at or before t = 0: nothing to wait for
