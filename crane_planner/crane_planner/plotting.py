@@ -31,8 +31,10 @@ def _sway_series(plans: list[Plan], crane: Crane) -> list[dict[str, np.ndarray]]
         res = run_acceleration_profile(crane, t, acc, model=sim_model(p, crane), rope_length=p.rope_length,
                                        physics_dt=step, interpolation="zoh",
                                        extra_time=3.0 * 2.0 * math.pi / w)
-        row = {"t": res.t, "sway": np.degrees(res.sway()), "rope_length": res.rope_length}
+        row = {"t": res.t, "sway_x": np.degrees(res.sway_x), "sway_y": np.degrees(res.sway_y),
+               "sway": np.degrees(res.sway()), "rope_length": res.rope_length}
         if res.has_load_pendulum:
+            row["load_sway_x"], row["load_sway_y"] = np.degrees(res.load_sway_x), np.degrees(res.load_sway_y)
             row["load_sway"] = np.degrees(res.sway(load=True))
         out.append(row)
     return out
@@ -75,14 +77,18 @@ def write_plot(plan: Plan, crane: Crane, path: str, baseline: Plan | None = None
     s = data["sway"]
     axs[2].plot(s["t"], s["rope_length"], label=plan.method)
     axs[2].set_ylabel("rope length [m]")
-    axs[3].plot(s["t"], s["sway"], label=f"{plan.method}: hook" if "load_sway" in s else plan.method)
-    if "load_sway" in s:
-        axs[3].plot(s["t"], s["load_sway"], label=f"{plan.method}: load")
-    if "baseline" in data:
-        b = data["baseline"]
-        axs[3].plot(b["t"], b["sway"], ":", color="gray", label=f"unshaped {b['method']}")
+    # signed angles, one line per swinging plane (sway_x: x–z plane, + toward +x; sway_y: y–z plane)
+    planes = [k for k in ("x", "y") if k == "x" or any(n != "trolley" and n != "hoist" for n in data["axes"])]
+    for k in planes:
+        hook = "hook " if "load_sway_x" in s else ""
+        axs[3].plot(s["t"], s[f"sway_{k}"], label=f"{plan.method}: {hook}sway_{k}")
+        if "load_sway_x" in s:
+            axs[3].plot(s["t"], s[f"load_sway_{k}"], label=f"{plan.method}: load sway_{k}")
+        if "baseline" in data:
+            b = data["baseline"]
+            axs[3].plot(b["t"], b[f"sway_{k}"], ":", label=f"unshaped {b['method']}: sway_{k}")
     axs[3].axvline(plan.duration, color="k", lw=0.6)
-    axs[3].set_ylabel("sway (nonlinear model) [deg]")
+    axs[3].set_ylabel("sway angle (nonlinear model) [deg]")
     axs[3].set_xlabel("t [s]")
     if "residual_vs_ratio" in data:
         axs[4].plot(data["residual_vs_ratio"]["ratio"], data["residual_vs_ratio"]["residual_deg"])

@@ -4,6 +4,7 @@ import json
 import math
 import subprocess
 
+import numpy as np
 import pytest
 from crane_description import load
 
@@ -82,3 +83,7 @@ def test_plot_of_a_hoisting_two_axis_move_reads_back(tmp_path):
                      if t > data["baseline"]["duration"])
     assert after < 0.1 * during and base_after > 10 * after  # the shaped move settles, the trapezoid does not
     assert "container_gantry_45t" in data["title"] and "hoist to 6" in data["title"]
+    # the figure shows signed angles per plane; their magnitude is the 'sway' series
+    assert np.allclose(np.hypot(s["sway_x"], s["sway_y"]), s["sway"])
+    assert min(s["sway_x"]) < -0.1 * during and max(s["sway_x"]) > 0.1 * during  # it swings both ways
+    assert max(abs(x) for x in s["sway_y"]) > 0.1 * during  # the bridge moved: the y-plane swings too
