@@ -53,6 +53,8 @@ from .types import AxisMeas, Sway
 #: recorder) whose receive thread is starved for a while under load loses nothing (a KEEP_LAST writer drops
 #: unacknowledged samples once its history is full)
 OUT_DEPTH = 500
+#: an estimate this much older than the newest one comes from a restarted estimator (a sim reset), not late
+TIME_JUMP_S = 0.5
 STATE_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 _MODE = {"velocity": AxisCommand.MODE_VELOCITY, "force": AxisCommand.MODE_FORCE,
          "acceleration": AxisCommand.MODE_ACCELERATION}
@@ -110,8 +112,10 @@ class ControllerNode(Node):
     # ---- inputs ------------------------------------------------------------------------------------------
     def _on_joints(self, msg: JointState) -> None:
         t = stamp_s(msg.header.stamp)
+        if t < self.meas_t - 1e-9:
+            self._restart(t)  # (a transient-local history arrives oldest first: older means time went back)
         if t <= self.meas_t:
-            return  # an older state from the transient-local history: never answered
+            return  # the same state again: answered once
         vel = list(msg.velocity) + [0.0] * (len(msg.name) - len(msg.velocity))
         m = {n: AxisMeas(float(x), float(v)) for n, x, v in zip(msg.name, msg.position, vel)}
         if not all(a in m for a in self.core.axes) or not all(math.isfinite(m[a].position) for a in self.core.axes):
@@ -124,11 +128,25 @@ class ControllerNode(Node):
         if self.lockstep and self.gate.on_state(t, time.monotonic()):
             self._try_answer()
 
+    def _restart(self, t: float) -> None:
+        """Time went back (the sim was reset, a bag restarted): a running goal ends, the law starts afresh."""
+        self.get_logger().warning(f"joint_states time jumped back from t = {self.meas_t:.3f} s to {t:.3f} s (a sim "
+                                  "reset?): the controller restarts" + (", the running goal is aborted"
+                                                                          if self.goal is not None else ""))
+        self._finish_goal(False, f"aborted: time jumped back to t = {t:.3f} s (sim reset)")
+        self.core = Controller(self.crane, self.core.cfg)
+        self.gate = LockstepGate(self.imu_rate, self.p["lockstep_sway_wait_s"])
+        self.meas, self.meas_t = None, -math.inf
+        self.sway, self.sway_valid, self.sway_t = None, False, -math.inf
+        self.last_cmd, self.monitor = None, None
+
     def _on_sway(self, msg: SwayEstimate) -> None:
         t = stamp_s(msg.header.stamp)
         ok = msg.valid and all(math.isfinite(v) for v in (msg.sway_x, msg.sway_y, msg.sway_x_rate, msg.sway_y_rate))
         self.sway = {"x": Sway(msg.sway_x, msg.sway_x_rate), "y": Sway(msg.sway_y, msg.sway_y_rate)} if ok else None
-        self.sway_valid, self.sway_t, self.sway_wall = ok, max(self.sway_t, t), time.monotonic()
+        # the newest stamp, unless the estimator's time went back (it restarted with a reset sim)
+        newest = t if t < self.sway_t - TIME_JUMP_S else max(self.sway_t, t)
+        self.sway_valid, self.sway_t, self.sway_wall = ok, newest, time.monotonic()
         if self.lockstep:
             self.gate.on_sway(self.sway_t)
             self._try_answer()

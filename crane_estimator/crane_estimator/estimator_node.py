@@ -40,6 +40,8 @@ JOINTS_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE, dura
 #: writer history of sway: 10 s of 200 Hz estimates, for a subscriber outside the lockstep loop (the recorder) whose
 #: receive thread is starved under load (a KEEP_LAST writer drops samples not yet acknowledged once it is full)
 SWAY_DEPTH = 2000
+#: an IMU sample this much older than the newest one means the time went back (a sim reset), not a late sample
+TIME_JUMP_S = 0.5
 REJECT_KEYS = ("non_finite", "stamp_backwards", "stamp_repeated", "stamp_late", "wrong_frame")
 
 
@@ -70,6 +72,7 @@ class EstimatorNode(Node):
 
         cfg = replace(cfg, frame_id=p["frame_id"] or crane.imu.frame_id,
                       tracker=replace(cfg.tracker, encoder_resolution=p["encoder_resolution"]))
+        self.cfg = cfg
         self.est = Estimator(cfg)
         self.crane_name = p["crane"]
         self.timeout_s = p["imu_timeout_s"]
@@ -109,9 +112,23 @@ class EstimatorNode(Node):
         finally:
             self._draining.discard(sub.topic_name)
 
+    def _restart(self, t: float, why: str) -> None:
+        """Time went back (the sim was reset, a bag restarted): the filter starts afresh (counts are kept)."""
+        self.get_logger().warning(f"{why} jumped back to t = {t:.3f} s (a sim reset?): the estimator restarts")
+        counts = self.est.counts
+        self.est = Estimator(self.cfg)
+        self.est.counts = counts  # the node's totals go on (diagnostics)
+        counts["restarts"] += 1
+        self._held.clear()
+        self._joint_stamp = self._newest_rx = None
+        self._silence_checks = []
+
     def _on_imu(self, m: Imu) -> None:
         self.received += 1
         t = _sec(m.header.stamp)
+        newest = self._newest_rx if self._newest_rx is not None else self.est.last_stamp
+        if newest is not None and t < newest - TIME_JUMP_S:
+            self._restart(t, "hook/imu time")
         self._newest_rx = t if self._newest_rx is None else max(self._newest_rx, t)
         if not self.hold:
             self._process(m)
@@ -159,6 +176,8 @@ class EstimatorNode(Node):
         if len(m.position) != len(m.name):
             self.est.counts["joints_malformed"] += 1
             return
+        if self._joint_stamp is not None and t < self._joint_stamp - 1e-9:
+            self._restart(t, "joint_states time")  # (a transient-local history arrives oldest first)
         self.est.joints(t, m.name, m.position)
         self._joint_stamp = t if self._joint_stamp is None else max(self._joint_stamp, t)
         self._silence_checks.append(t)
@@ -225,7 +244,8 @@ class EstimatorNode(Node):
                   ("mean_nis", f"{nis:.3f}"), ("received", self.received), ("processed", c["processed"]),
                   ("published", self.published), ("rejected_samples", rejected),
                   ("rejected_outliers", c["rejected_outliers"]), ("timeouts", c["timeouts"]),
-                  ("divergences", c["divergences"]), ("released_without_joints", c["released_without_joints"])]
+                  ("divergences", c["divergences"]), ("released_without_joints", c["released_without_joints"]),
+                  ("restarts", c["restarts"])]
         values += [(k, c[k]) for k in REJECT_KEYS + (
                                        "missing_covariance", "joints_non_finite", "joints_malformed")]
         st.values = [KeyValue(key=k, value=str(v)) for k, v in values]
