@@ -15,9 +15,9 @@ import tempfile
 import time
 from pathlib import Path
 
-from crane_description.cliutil import ensure_dir, fail, guard_pipe
+from crane_description.cliutil import ensure_dir, fail, guard_pipe, positive_int
 
-from .scenario import ScenarioError, load_scenario
+from .scenario import scenario_or_exit
 
 PROG = "demo"
 
@@ -26,15 +26,10 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog=PROG, description=__doc__.split("\n\n")[0])
     ap.add_argument("--scenario", default="demo", help="scenario name or file (default demo)")
     ap.add_argument("--out", default="bags/demo", help="folder for the bags and the report")
-    ap.add_argument("--jobs", type=int, default=2, help="runs at the same time (default 2: the machine's cores)")
+    ap.add_argument("--jobs", type=positive_int, default=2, help="runs at the same time (default 2: the machine's cores)")
     ap.add_argument("--gif-run", default="", help="run to animate (default: the first shaped run)")
     args = ap.parse_args(argv)
-    if args.jobs < 1:
-        fail("--jobs must be >= 1", PROG)
-    try:
-        sc = load_scenario(args.scenario)
-    except ScenarioError as exc:
-        fail(str(exc), PROG)
+    sc = scenario_or_exit(args.scenario, PROG)
     if args.gif_run and args.gif_run not in {r.name for r in sc.runs}:
         fail(f"--gif-run: no run {args.gif_run!r} in {sc.name}", PROG)
     out = ensure_dir(args.out, PROG)

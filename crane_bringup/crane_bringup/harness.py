@@ -215,6 +215,23 @@ class RosProbe:
         self.spin_until(future.done, timeout_s, f"a response from {client.srv_name}")
         return future.result()
 
+    def execute_move_client(self, harness: "Harness | None" = None, timeout_s: float = 60.0):
+        """An ActionClient for /crane/execute_move once the controller serves it and plan_move is up (a timeout
+        names the processes that died, from ``harness``)."""
+        from rclpy.action import ActionClient
+
+        from crane_msgs.action import ExecuteMove
+        from crane_msgs.srv import PlanMove
+
+        client = ActionClient(self.node, ExecuteMove, "/crane/execute_move")
+        deadline = time.monotonic() + timeout_s
+        while not client.wait_for_server(timeout_sec=0.1):
+            self.spin_for(0.05)
+            if time.monotonic() > deadline:
+                raise TimeoutError((harness.report() if harness else "") or "execute_move server did not appear")
+        self.wait_for_service(PlanMove, "/crane/plan_move", timeout_s=timeout_s)
+        return client
+
     def close(self) -> None:
         import rclpy
 

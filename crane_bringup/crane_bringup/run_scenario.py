@@ -22,9 +22,9 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from multiprocessing import get_context
 from pathlib import Path
 
-from crane_description.cliutil import ensure_dir, fail, guard_pipe
+from crane_description.cliutil import ensure_dir, fail, guard_pipe, positive_int
 
-from .scenario import RunSpec, ScenarioError, load_scenario
+from .scenario import RunSpec, scenario_or_exit
 
 PROG = "run_scenario"
 
@@ -123,18 +123,13 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog=PROG, description=__doc__.split("\n\n")[0])
     ap.add_argument("scenario", help="scenario file, or a name in crane_bringup/scenarios (demo, full)")
     ap.add_argument("--out", help="folder for the bags (default bags/<scenario>)")
-    ap.add_argument("--jobs", type=int, default=1, help="runs at the same time, each on its own ROS_DOMAIN_ID")
+    ap.add_argument("--jobs", type=positive_int, default=1, help="runs at the same time, each on its own ROS_DOMAIN_ID")
     ap.add_argument("--json", action="store_true", help="print the run results as JSON")
     ap.add_argument("--only", help="comma-separated run names to run (default: all)")
     ap.add_argument("--logs", help="folder for the node logs (default: a temporary folder, kept on failure)")
     ap.add_argument("--kill-after", nargs=2, metavar=("SECONDS", "NODE"), help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
-    if args.jobs < 1:
-        fail("--jobs must be >= 1", PROG)
-    try:
-        sc = load_scenario(args.scenario)
-    except ScenarioError as exc:
-        fail(str(exc), PROG)
+    sc = scenario_or_exit(args.scenario, PROG)
     runs = sc.runs
     if args.only:
         want = [w.strip() for w in args.only.split(",") if w.strip()]

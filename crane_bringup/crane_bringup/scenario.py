@@ -134,6 +134,16 @@ def find(name_or_path: str | os.PathLike) -> Path:
     raise ScenarioError(f"{name_or_path}: no such scenario file (known: {', '.join(known)})")
 
 
+def scenario_or_exit(name_or_path: str | os.PathLike, prog: str) -> Scenario:
+    """:func:`load_scenario` for a command line: a bad scenario exits 2 with every problem named."""
+    from crane_description.cliutil import fail
+
+    try:
+        return load_scenario(name_or_path)
+    except ScenarioError as exc:
+        fail(str(exc), prog)
+
+
 def load_scenario(name_or_path: str | os.PathLike) -> Scenario:
     path = find(name_or_path)
     try:

@@ -74,3 +74,17 @@ def test_run_scenario_exits_2_with_the_reason(tmp_path, change, words):
     assert out.returncode == 2
     assert words in out.stderr and str(f) in out.stderr and "Traceback" not in out.stderr
     assert not (tmp_path / "bags").exists()
+
+
+@pytest.mark.parametrize("tool", ["run_scenario", "demo"])
+@pytest.mark.parametrize("jobs, words", [("0", "must be >= 1, got 0"), ("two", "expected an integer >= 1, got 'two'")])
+def test_a_bad_jobs_count_exits_2_naming_the_option(tmp_path, tool, jobs, words):
+    f = tmp_path / "good.yaml"
+    f.write_text(GOOD)
+    scenario = [str(f)] if tool == "run_scenario" else ["--scenario", str(f)]
+    out = subprocess.run([sys.executable, "-c", f"import sys; from crane_bringup.{tool} import main; "
+                          "sys.exit(main())", *scenario, "--out", str(tmp_path / "bags"), "--jobs", jobs],
+                         capture_output=True, text=True, timeout=60)
+    assert out.returncode == 2
+    assert f"argument --jobs: {words}" in out.stderr and "Traceback" not in out.stderr
+    assert not (tmp_path / "bags").exists()

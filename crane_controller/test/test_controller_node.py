@@ -2,14 +2,12 @@
 execute_move plans through plan_move and completes, the result's residual sway matches the sim's truth; cancel
 stops under control; a goal while moving is rejected; invalid trajectories are rejected naming the problem."""
 import math
-import time
 
 import pytest
 
 pytest.importorskip("rclpy")
 
 from builtin_interfaces.msg import Duration  # noqa: E402
-from rclpy.action import ActionClient  # noqa: E402
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint  # noqa: E402
 
 from crane_msgs.action import ExecuteMove  # noqa: E402
@@ -30,14 +28,8 @@ def stack(harness, ros):
     qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
     status = ros.collect(ControllerStatus, "/crane/controller/status", 1000)
     truth = ros.collect(CraneState, "/crane/state_truth", qos)
-    client = ActionClient(ros.node, ExecuteMove, "/crane/execute_move")
-    deadline = time.monotonic() + 60
-    while not client.wait_for_server(timeout_sec=0.1):
-        ros.spin_for(0.05)
-        assert time.monotonic() < deadline, harness.report() or "execute_move server did not appear"
+    client = ros.execute_move_client(harness)
     ros.spin_until(lambda: len(status) > 5, 60, "controller/status")
-    from crane_msgs.srv import PlanMove
-    ros.wait_for_service(PlanMove, "/crane/plan_move", timeout_s=60)
     return client, status, truth
 
 

@@ -1,6 +1,7 @@
 """Small helpers every command-line tool shares: exit 2 with a reason, output folders, closed pipes."""
 from __future__ import annotations
 
+import argparse
 import contextlib
 import os
 import sys
@@ -12,6 +13,17 @@ def fail(message: str, prog: str | None = None) -> NoReturn:
     """Print ``prog: message`` on stderr and exit with code 2."""
     print(f"{prog or Path(sys.argv[0]).name}: {message}", file=sys.stderr, flush=True)
     raise SystemExit(2)
+
+
+def positive_int(text: str) -> int:
+    """argparse type: an integer >= 1 (argparse then exits 2 naming the option)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
+    return value
 
 
 def ensure_parent(path: str | os.PathLike, prog: str | None = None) -> Path:
