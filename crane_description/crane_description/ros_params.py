@@ -203,8 +203,11 @@ def run_node(table: ParamTable, factory: Callable[[], Any], argv: list[str] | No
     """The ``main`` of a node: strict arguments, construction errors as exit 2, spin, clean shutdown.
 
     ``executor``: ``"single"`` (rclpy's SingleThreadedExecutor) or ``"events"``
-    (``rclpy.experimental.EventsExecutor``: lower per-message overhead).
+    (``rclpy.experimental.EventsExecutor``: about 3x less CPU per message; spun through ``spin_once``, because
+    its ``spin()`` busy-loops without dispatching in these wheels). The environment variable
+    ``CRANE_EXECUTOR`` (single | events) overrides it, for benchmarks.
     """
+    executor = os.environ.get("CRANE_EXECUTOR", executor)
     args, _ = prepare_args(table, argv)
     import rclpy
     from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
@@ -232,7 +235,11 @@ def run_node(table: ParamTable, factory: Callable[[], Any], argv: list[str] | No
     code = 0
     try:
         ex.add_node(node)
-        ex.spin()
+        if executor == "events":
+            while rclpy.ok():
+                ex.spin_once(timeout_sec=0.05)
+        else:
+            ex.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except SystemExit as exc:  # a node that ends itself: raise SystemExit(code)
