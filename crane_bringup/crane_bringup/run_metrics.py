@@ -18,7 +18,7 @@ import numpy as np
 from crane_description import load
 from crane_description.physics import double_pendulum_modes, pendulum_period
 from crane_planner.profiles import rigid_body_time
-from crane_sim.metrics import max_in_window, residual_window, sway_series
+from crane_sim.metrics import max_in_window, residual_window, settle_time, sway_series
 
 from .runs import Run
 
@@ -67,17 +67,6 @@ def move_spec(run: Run) -> MoveSpec:
                     v_max=pick("v_max", lim.max_velocity if lim else math.nan),
                     a_max=pick("a_max", lim.max_acceleration if lim else math.nan),
                     tolerance=pick("position_tolerance", 0.005))
-
-
-def settle_time(t: np.ndarray, position: np.ndarray, goal: float, tolerance: float, t0: float) -> float:
-    """s after ``t0``: the first time after which |position − goal| <= tolerance for every later sample
-    (nan if the run ends outside the tolerance)."""
-    outside = np.abs(position - goal) > tolerance
-    if outside[-1]:
-        return math.nan
-    idx = np.nonzero(outside)[0]
-    first_inside = 0 if idx.size == 0 else idx[-1] + 1
-    return max(0.0, float(t[first_inside]) - t0)
 
 
 def residual_period(run: Run, rope_length: float) -> float:

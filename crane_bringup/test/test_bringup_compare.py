@@ -17,7 +17,7 @@ from crane_sim.offline import run_acceleration_profile
 from crane_bringup import bagio, msgdefs
 from crane_bringup.compare import compare
 from crane_bringup.runs import load_run
-from crane_bringup.run_metrics import metrics, settle_time
+from crane_bringup.run_metrics import metrics
 
 DT = 0.01
 EST_OFFSET = 1e-3  # rad added to the recorded truth as the "estimate"
@@ -94,13 +94,6 @@ def test_zv_cuts_the_residual_far_below_the_unshaped_trapezoid(bags):
     zv = metrics(load_run(bags["zv"][0]))["residual_sway"]
     trap = metrics(load_run(bags["trapezoid"][0]))["residual_sway"]
     assert zv < trap / 10
-
-
-def test_settle_time_is_the_last_entry_into_the_band():
-    t = np.arange(10.0)
-    x = np.array([0, 0.5, 0.99, 1.2, 1.0, 1.001, 0.999, 1.0, 1.0, 1.0])
-    assert settle_time(t, x, 1.0, 0.005, 0.0) == 4.0
-    assert math.isnan(settle_time(t, np.append(x[:-1], 2.0), 1.0, 0.005, 0.0))
 
 
 def test_reference_rows_and_best_marks(bags):

@@ -1,10 +1,13 @@
 """Sway metrics, one definition for the project (docs/architecture.md "Metrics").
 
+move time: the first time after which the axis stays within the position tolerance of its goal (settle_time);
 max sway: max |sway| during the move; residual sway: max |sway| over the 3 pendulum periods after the move ends.
 "Pendulum period" is 2π/ω with ω = sqrt(g/l) at the rope length when the move ends (single pendulum) or the lower
 mode of the hook–load double pendulum (crane_description.double_pendulum_modes).
 """
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -36,3 +39,14 @@ def residual_window(move_end: float, period: float, periods: float, t_last: floa
                          f"the move ends at {move_end:.3f} s) but the run ends at {t_last:.3f} s: "
                          f"simulate with extra_time >= {t1 - move_end:.3f} s")
     return move_end, t1
+
+
+def settle_time(t: np.ndarray, position: np.ndarray, goal: float, tolerance: float, t0: float) -> float:
+    """s after ``t0``: the first time after which |position − goal| <= tolerance for every later sample
+    (nan if the run ends outside the tolerance)."""
+    outside = np.abs(position - goal) > tolerance
+    if outside[-1]:
+        return math.nan
+    idx = np.nonzero(outside)[0]
+    first_inside = 0 if idx.size == 0 else idx[-1] + 1
+    return max(0.0, float(t[first_inside]) - t0)
