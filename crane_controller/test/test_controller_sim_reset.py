@@ -21,7 +21,8 @@ def _t(msg) -> float:
 
 def test_a_sim_reset_restarts_estimator_and_controller_and_the_loop_steps_on(harness, ros):
     harness.start("crane_sim", "sim_node", params={"crane": "hoang_lab", "control_period": 0.02})
-    harness.start("crane_estimator", "estimator_node", params={"crane": "hoang_lab", "wall_timeout": False})
+    est_proc = harness.start("crane_estimator", "estimator_node", params={"crane": "hoang_lab", "wall_timeout": False})
+    ros.spin_until(lambda: ros.node.count_publishers("/crane/sway") > 0, 60, "the estimator")
     harness.start("crane_controller", "controller_node", params={"crane": "hoang_lab", "control_period": 0.02})
     truth = ros.collect(CraneState, "/crane/state_truth", QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE))
     sway = ros.collect(SwayEstimate, "/crane/sway", 1000)
@@ -47,7 +48,7 @@ def test_a_sim_reset_restarts_estimator_and_controller_and_the_loop_steps_on(har
     sim = next(v for k, v in diags.items() if k.startswith("crane_sim"))
     assert sim["cmd_timeouts"] == "0", sim  # every new state was answered within cmd_timeout_s
     est = next(v for k, v in diags.items() if k.startswith("crane_estimator"))
-    assert int(est["restarts"]) >= 1, est
+    assert int(est["restarts"]) >= 1, (est, est_proc.tail())
     fresh = [s for s in sway[n_sway:] if _t(s) < 1.3]  # estimates on the new timeline
     assert len(fresh) > 200
     assert all(s.valid for s in fresh if _t(s) > 1.05)  # valid again after converge_time_s (1 s) of good data

@@ -40,8 +40,6 @@ JOINTS_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE, dura
 #: writer history of sway: 10 s of 200 Hz estimates, for a subscriber outside the lockstep loop (the recorder) whose
 #: receive thread is starved under load (a KEEP_LAST writer drops samples not yet acknowledged once it is full)
 SWAY_DEPTH = 2000
-#: an IMU sample this much older than the newest one means the time went back (a sim reset), not a late sample
-TIME_JUMP_S = 0.5
 REJECT_KEYS = ("non_finite", "stamp_backwards", "stamp_repeated", "stamp_late", "wrong_frame")
 
 
@@ -113,7 +111,9 @@ class EstimatorNode(Node):
             self._draining.discard(sub.topic_name)
 
     def _restart(self, t: float, why: str) -> None:
-        """Time went back (the sim was reset, a bag restarted): the filter starts afresh (counts are kept)."""
+        """Time went back (the sim was reset, a bag restarted): the filter starts afresh (counts are kept). Only
+        joint_states — the plant's clock — decide this: an IMU sample from the past is a bad sample (counted as
+        stamp_backwards), and after a reset the IMU sample at t = 0 may come before the joint_states of t = 0."""
         self.get_logger().warning(f"{why} jumped back to t = {t:.3f} s (a sim reset?): the estimator restarts")
         counts = self.est.counts
         self.est = Estimator(self.cfg)
@@ -126,9 +126,6 @@ class EstimatorNode(Node):
     def _on_imu(self, m: Imu) -> None:
         self.received += 1
         t = _sec(m.header.stamp)
-        newest = self._newest_rx if self._newest_rx is not None else self.est.last_stamp
-        if newest is not None and t < newest - TIME_JUMP_S:
-            self._restart(t, "hook/imu time")
         self._newest_rx = t if self._newest_rx is None else max(self._newest_rx, t)
         if not self.hold:
             self._process(m)
