@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections import deque
 
 from crane_description import load
 from crane_description.ros_params import declare_parameters, run_node
@@ -86,6 +87,8 @@ class ControllerNode(Node):
         self._sway_matched = False  #: the sway subscription has been matched to a publisher (at least once)
         self.sway: dict[str, Sway] | None = None
         self.sway_valid = False
+        #: recent estimates (stamp, sway or None if invalid), oldest first: a lagging answer takes the one it waited for
+        self.sway_history: deque[tuple[float, dict[str, Sway] | None]] = deque(maxlen=64)
         self.sway_t = -math.inf
         self.sway_wall = -math.inf
         self.last_step_wall = 0.0
@@ -138,6 +141,7 @@ class ControllerNode(Node):
         self.gate = LockstepGate(self.imu_rate, self.p["lockstep_sway_wait_s"])
         self.meas, self.meas_t = None, -math.inf
         self.sway, self.sway_valid, self.sway_t = None, False, -math.inf
+        self.sway_history.clear()
         self.last_cmd, self.monitor = None, None
 
     def _on_sway(self, msg: SwayEstimate) -> None:
@@ -146,7 +150,10 @@ class ControllerNode(Node):
         self.sway = {"x": Sway(msg.sway_x, msg.sway_x_rate), "y": Sway(msg.sway_y, msg.sway_y_rate)} if ok else None
         # the newest stamp, unless the estimator's time went back (it restarted with a reset sim)
         newest = t if t < self.sway_t - TIME_JUMP_S else max(self.sway_t, t)
+        if newest < self.sway_t:
+            self.sway_history.clear()
         self.sway_valid, self.sway_t, self.sway_wall = ok, newest, time.monotonic()
+        self.sway_history.append((t, self.sway))
         if self.lockstep:
             self.gate.on_sway(self.sway_t)
             self._try_answer()
@@ -188,10 +195,11 @@ class ControllerNode(Node):
             self.sway_source = self.count_publishers(self._sway_topic) > 0
         # "not matched yet" only before the first match: an estimator that went away can stay in the graph
         self._sway_matched = self._sway_matched or self._sway_sub.get_publisher_count() > 0
+        lag = not self.core.needs_sway
         t = self.gate.ready(self.sway_t, self.core.needs_sway or self.sway_source, time.monotonic(),
-                            matched=self._sway_matched)
+                            matched=self._sway_matched, lag=lag)
         if t is not None:
-            self._step(t, stamp=t)
+            self._step(t, stamp=t, sway_stamp=self.gate.sway_stamp_for(t, lag) if lag else None)
 
     def _on_timer(self) -> None:
         now = time.monotonic()
@@ -221,11 +229,19 @@ class ControllerNode(Node):
                 (" (none received)" if not math.isfinite(self.sway_t) else f" (last at t = {self.sway_t:.3f} s)")
         return True, ""
 
-    def _step(self, t: float, stamp: float) -> None:
+    def _sway_at(self, stamp: float) -> dict[str, Sway] | None:
+        """The newest estimate stamped at or before ``stamp`` + 2 µs (None if there is none, or it is invalid)."""
+        for s_t, sway in reversed(self.sway_history):
+            if s_t <= stamp + 2e-6:
+                return sway
+        return None
+
+    def _step(self, t: float, stamp: float, sway_stamp: float | None = None) -> None:
         self.last_step_wall = time.monotonic()
         ok, why = self._sway_ok(t) if self.core.needs_sway else (True, "")
         before = self.core.state
-        out = self.core.update(t, self.meas, self.sway if self.sway_valid else None, ok, why)
+        sway = (self.sway if self.sway_valid else None) if sway_stamp is None else self._sway_at(sway_stamp)
+        out = self.core.update(t, self.meas, sway, ok, why)
         if out.state == STOPPING and before != STOPPING and not ok:
             self.get_logger().error(f"watchdog: {why}; controlled stop at the deceleration limit")
         cmd = AxisCommand()

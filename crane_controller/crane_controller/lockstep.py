@@ -7,7 +7,10 @@ decides, for the controller node, *when* that answer is sent:
 - each stamp is answered once; older stamps (the transient-local history a late joiner receives) never;
 - while an estimator publishes ``sway`` (or the law needs it), the answer waits for the estimate of the step —
   the one stamped with the newest IMU grid point ≤ t_k, floor(t_k·rate)/rate — so the estimator never falls
-  more than a step behind the plant and a run is the same however the CPU is loaded. The wait is bounded by
+  more than a step behind the plant and a run is the same however the CPU is loaded. A law that does not feed
+  the sway back (feedforward: the sway only goes to the status and the move's result) waits for the previous
+  step's estimate instead (``lag``), so the estimator works on step k while the plant integrates it — and
+  answers with exactly that estimate, whatever has arrived since, so the result stays load-independent. The wait is bounded by
   ``sway_wait_s`` of wall clock; after a wait runs out the gate is *stalled* and answers without waiting
   until a new estimate arrives (a dead estimator costs one wait, not one per step, and the law's sway
   watchdog, in sim time, takes over). While the sway subscription is not yet matched to the estimator DDS
@@ -60,13 +63,22 @@ class LockstepGate:
         if sway_t > self._sway_seen:
             self._sway_seen, self.stalled = sway_t, False
 
-    def ready(self, sway_t: float, wait_for_sway: bool, wall: float, matched: bool = True) -> float | None:
+    def sway_stamp_for(self, t: float, lag: bool) -> float:
+        """The estimate stamp step ``t`` is answered with: the step's own, or with ``lag`` the previous answered
+        step's (a law that does not feed the sway back: the estimator then runs in parallel with the plant, at
+        most one step behind)."""
+        if lag:
+            return self.needed_sway_stamp(self.answered) if math.isfinite(self.answered) else -math.inf
+        return self.needed_sway_stamp(t)
+
+    def ready(self, sway_t: float, wait_for_sway: bool, wall: float, matched: bool = True,
+              lag: bool = False) -> float | None:
         """The stamp to answer now, or None (nothing pending, or its estimate is still awaited). ``matched``:
-        the sway subscription is matched to a publisher."""
+        the sway subscription is matched to a publisher; ``lag``: see :meth:`sway_stamp_for`."""
         t = self.pending
         if t is None:
             return None
-        needed = self.needed_sway_stamp(t)
+        needed = self.sway_stamp_for(t, lag)
         current = needed < 0.0 or sway_t >= needed
         if current:
             pass

@@ -3,8 +3,8 @@ held state and subscribes to cmd itself):
 
 - an answer published while only another subscriber (the recorder) was matched is repeated, so a sim whose cmd
   subscription matches later still gets it (CI once held the plant for 209 s when the single repeat was lost);
-- while a sway publisher exists, the answer waits for the step's estimate — also for the feedforward law — so
-  the estimator never falls behind the plant."""
+- while a sway publisher exists, the answer waits for the step's estimate (a law feeding the sway back) or the
+  previous step's (feedforward), so the estimator never falls behind the plant."""
 import pytest
 
 pytest.importorskip("rclpy")
@@ -57,14 +57,16 @@ def test_an_answer_lost_while_the_sims_subscription_was_not_matched_is_repeated(
 
 
 def test_with_a_sway_publisher_the_answer_waits_for_the_steps_estimate(ros, controller):
+    """partial_state feeds the sway back: step k waits for step k's estimate. feedforward does not: step k waits
+    for step k−1's (the estimator runs in parallel with the plant, at most a step behind)."""
     joints = ros.node.create_publisher(JointState, "/crane/joint_states", STATE_QOS)
     sway = ros.node.create_publisher(SwayEstimate, "/crane/sway", 10)
     cmds = ros.collect(AxisCommand, "/crane/cmd", 100)
-    controller(lockstep_sway_wait_s=30.0)
+    controller(control_law="partial_state", lockstep_sway_wait_s=30.0)
     ros.spin_until(lambda: ros.node.count_subscribers("/crane/sway") > 0 and
                    ros.node.count_subscribers("/crane/joint_states") > 0, 60, "the controller's subscriptions")
     est = SwayEstimate(valid=True, rope_length=0.5, natural_frequency=4.4)
-    sway.publish(est)  # an estimator that runs (before its first estimate nothing is waited for)
+    sway.publish(est)  # an estimator that runs
     ros.spin_for(0.5)  # the controller's timer has seen the sway publisher
     joints.publish(_state(0.5))
     ros.spin_for(2.0)
@@ -76,5 +78,30 @@ def test_with_a_sway_publisher_the_answer_waits_for_the_steps_estimate(ros, cont
     est.header.stamp.nanosec = 500_000_000
     sway.publish(est)
     ros.spin_until(lambda: any(_stamp(m) == 0.5 for m in cmds), 10, "the answer once the estimate is in")
+    ros.node.destroy_publisher(joints)
+    ros.node.destroy_publisher(sway)
+
+
+def test_feedforward_waits_for_the_previous_steps_estimate(ros, controller):
+    joints = ros.node.create_publisher(JointState, "/crane/joint_states", STATE_QOS)
+    sway = ros.node.create_publisher(SwayEstimate, "/crane/sway", 10)
+    cmds = ros.collect(AxisCommand, "/crane/cmd", 100)
+    controller(control_law="feedforward", lockstep_sway_wait_s=30.0)
+    ros.spin_until(lambda: ros.node.count_subscribers("/crane/sway") > 0 and
+                   ros.node.count_subscribers("/crane/joint_states") > 0, 60, "the controller's subscriptions")
+    est = SwayEstimate(valid=True, rope_length=0.5, natural_frequency=4.4)
+    est.header.stamp.sec, est.header.stamp.nanosec = 1, 0
+    sway.publish(est)
+    ros.spin_for(0.5)
+    joints.publish(_state(1.0))  # the first state: no previous step to wait for
+    ros.spin_until(lambda: any(_stamp(m) == 1.0 for m in cmds), 10, "the first answer")
+    joints.publish(_state(1.02))  # needs the estimate of step 1.00 (here), not of 1.02
+    ros.spin_until(lambda: any(_stamp(m) == 1.02 for m in cmds), 10, "the answer with the previous estimate")
+    joints.publish(_state(1.04))  # needs 1.02's, which has not come
+    ros.spin_for(2.0)
+    assert not [m for m in cmds if _stamp(m) == 1.04], "answered before the previous step's estimate arrived"
+    est.header.stamp.nanosec = 20_000_000
+    sway.publish(est)
+    ros.spin_until(lambda: any(_stamp(m) == 1.04 for m in cmds), 10, "the answer once it is in")
     ros.node.destroy_publisher(joints)
     ros.node.destroy_publisher(sway)

@@ -77,6 +77,19 @@ def test_a_sim_that_times_out_and_moves_on_does_not_restart_the_wait():
     assert g.stalled
 
 
+def test_with_lag_the_answer_waits_for_the_previous_steps_estimate_only():
+    g = gate()
+    g.on_state(0.0, wall=0.0)
+    assert g.ready(float("-inf"), True, wall=0.0, lag=True) == 0.0  # no previous step
+    g.on_state(0.02, wall=0.0)
+    assert g.sway_stamp_for(0.02, lag=True) == pytest.approx(0.0, abs=2e-6)  # the estimate of step 0 ...
+    assert g.ready(float("-inf"), True, wall=0.1, lag=True) == 0.02  # ... which does not exist: t = 0 has none
+    g.on_state(0.04, wall=0.2)
+    assert g.ready(0.015, True, wall=0.2, lag=True) is None  # step 1's estimate (0.020) has not arrived
+    assert g.ready(0.020, True, wall=0.2, lag=True) == 0.04  # step 2's own (0.040) is not needed
+    assert g.late_answers == 0
+
+
 def test_only_the_state_at_t0_is_answered_without_an_estimate():
     g = gate()
     g.on_state(0.0, wall=0.0)  # the sim publishes no IMU sample at or before t = 0: nothing to wait for
