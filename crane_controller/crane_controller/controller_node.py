@@ -8,7 +8,8 @@ and ``stop`` (std_srvs/Trigger: controlled stop); calls ``plan_move`` for goals 
 
 Lockstep protocol (``mode:=lockstep``, :class:`~.lockstep.LockstepGate`): each joint_states stamp t_k is answered
 once, by a cmd with header.stamp = t_k. While an estimator publishes ``sway`` (or the law needs it) the answer
-waits for the estimate of step k — the sim publishes the step's IMU samples before joint_states, so the
+waits for the estimate of step k (of step k−1, and answers with exactly that one, for a law that does not feed
+the sway back) — the sim publishes the step's IMU samples before joint_states, so the
 estimate with the newest IMU stamp ≤ t_k (the IMU grid point floor(t_k·rate)/rate) — at most
 ``lockstep_sway_wait_s`` of wall clock (5 s while the sway subscription is not matched yet); then the step is answered with the latest estimate (counted, and later
 steps do not wait until estimates are current again). So the estimator is never more than a step behind the
