@@ -15,8 +15,9 @@ decides, for the controller node, *when* that answer is sent:
   until a new estimate arrives (a dead estimator costs one wait, not one per step, and the law's sway
   watchdog, in sim time, takes over). While the sway subscription is not yet matched to the estimator DDS
   reports, the estimate cannot arrive, and the wait is up to ``match_wait_s`` instead (a stall there would let
-  the plant run ahead of a starting estimator). The state at t = 0 is not waited for: the sim publishes no
-  IMU sample at or before it;
+  the plant run ahead of a starting estimator) — for the state at t = 0 too, so the sim waits for its first
+  answer quietly instead of timing out on the next steps. Once matched, t = 0 is not waited for: the sim
+  publishes no IMU sample at or before it;
 - an answer is repeated every ``resend_period_s`` while no newer state comes: the cmd is volatile, so an answer
   published while the sim's subscription was not yet matched (another subscriber, e.g. the recorder, already
   was) is lost, and the sim holds for ever. Repeats carry the same stamp, which the sim treats as idempotent;
@@ -79,7 +80,8 @@ class LockstepGate:
         if t is None:
             return None
         needed = self.sway_stamp_for(t, lag)
-        current = needed < 0.0 or sway_t >= needed
+        # not matched yet: even t = 0 waits, so the plant does not start (and time out) before the estimates flow
+        current = (needed < 0.0 or sway_t >= needed) and (matched or not wait_for_sway)
         if current:
             pass
         elif wait_for_sway and not self.stalled:

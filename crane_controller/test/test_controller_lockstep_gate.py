@@ -90,6 +90,16 @@ def test_with_lag_the_answer_waits_for_the_previous_steps_estimate_only():
     assert g.late_answers == 0
 
 
+def test_before_the_sway_subscription_matches_even_t0_waits():
+    g = gate(match_wait_s=5.0)
+    g.on_state(0.0, wall=0.0)
+    assert g.ready(float("-inf"), True, wall=1.0, matched=False) is None  # the sim keeps waiting for its first cmd
+    assert g.ready(float("-inf"), True, wall=1.1, matched=True) == 0.0  # matched: t = 0 needs no estimate
+    g2 = gate(match_wait_s=5.0)
+    g2.on_state(0.0, wall=0.0)
+    assert g2.ready(float("-inf"), False, wall=0.0, matched=False) == 0.0  # no estimator to wait for
+
+
 def test_only_the_state_at_t0_is_answered_without_an_estimate():
     g = gate()
     g.on_state(0.0, wall=0.0)  # the sim publishes no IMU sample at or before t = 0: nothing to wait for

@@ -34,6 +34,8 @@ def test_a_sim_reset_restarts_estimator_and_controller_and_the_loop_steps_on(har
             diags[st.name] = {kv.key: kv.value for kv in st.values}
     ros.node.create_subscription(DiagnosticArray, "/diagnostics", on_diag, 50)
     ros.spin_until(lambda: truth and _t(truth[-1]) > 1.5, 90, "the loop at t > 1.5 s")
+    ros.spin_until(lambda: any(k.startswith("crane_sim") for k in diags), 10, "the sim's diagnostics")
+    timeouts_before = int(next(v for k, v in diags.items() if k.startswith("crane_sim"))["cmd_timeouts"])
     reset = ros.wait_for_service(ResetSim, "/crane/reset", timeout_s=30)
     res = ros.call(reset, ResetSim.Request(to_rest=True), timeout_s=30)
     assert res.success, res.message
@@ -46,7 +48,8 @@ def test_a_sim_reset_restarts_estimator_and_controller_and_the_loop_steps_on(har
     assert max(steps) == pytest.approx(0.02, abs=1e-6)  # every step answered: no state skipped or repeated
     ros.spin_for(1.5)  # a diagnostics period
     sim = next(v for k, v in diags.items() if k.startswith("crane_sim"))
-    assert sim["cmd_timeouts"] == "0", sim  # every new state was answered within cmd_timeout_s
+    assert int(sim["cmd_timeouts"]) == timeouts_before, sim  # every new state answered within cmd_timeout_s
+    assert timeouts_before == 0  # nor did the start-up time out: the sim waits quietly for its first answer
     est = next(v for k, v in diags.items() if k.startswith("crane_estimator"))
     assert int(est["restarts"]) >= 1, (est, est_proc.tail())
     fresh = [s for s in sway[n_sway:] if _t(s) < 1.3]  # estimates on the new timeline
