@@ -14,7 +14,7 @@ decides, for the controller node, *when* that answer is sent:
   ``sway_wait_s`` of wall clock; after a wait runs out the gate is *stalled* and answers without waiting
   until a new estimate arrives (a dead estimator costs one wait, not one per step, and the law's sway
   watchdog, in sim time, takes over). While the sway subscription is not yet matched to the estimator DDS
-  reports, the estimate cannot arrive, and the wait is up to ``match_wait_s`` instead (a stall there would let
+  reports, or before its first estimate, the wait is up to ``match_wait_s`` instead (a stall there would let
   the plant run ahead of a starting estimator) — for the state at t = 0 too, so the sim waits for its first
   answer quietly instead of timing out on the next steps. Once matched, t = 0 is not waited for: the sim
   publishes no IMU sample at or before it;
@@ -85,7 +85,10 @@ class LockstepGate:
         if current:
             pass
         elif wait_for_sway and not self.stalled:
-            if wall - self._pending_wall < (self.sway_wait_s if matched else max(self.sway_wait_s, self.match_wait_s)):
+            # before the subscription matches, or before the first estimate (a starting estimator's first
+            # sample can take a while): the long wait, so the plant does not run ahead unpaced
+            short = matched and math.isfinite(sway_t)
+            if wall - self._pending_wall < (self.sway_wait_s if short else max(self.sway_wait_s, self.match_wait_s)):
                 return None
             self.stalled = True
             self.late_answers += 1

@@ -100,6 +100,18 @@ def test_before_the_sway_subscription_matches_even_t0_waits():
     assert g2.ready(float("-inf"), False, wall=0.0, matched=False) == 0.0  # no estimator to wait for
 
 
+def test_the_first_estimate_gets_the_long_wait():
+    g = gate(match_wait_s=5.0)
+    g.on_state(0.0, wall=0.0)
+    assert g.ready(float("-inf"), True, wall=0.0) == 0.0  # matched; t = 0 needs no estimate
+    g.on_state(0.02, wall=0.0)
+    assert g.ready(float("-inf"), True, wall=4.9) is None  # a starting estimator: its first sample is slow
+    assert g.ready(0.02, True, wall=4.9) == 0.02
+    g.on_state(0.04, wall=5.0)
+    assert g.ready(0.02, True, wall=5.5) == 0.04  # from then on the short wait (0.5 s)
+    assert g.stalled
+
+
 def test_only_the_state_at_t0_is_answered_without_an_estimate():
     g = gate()
     g.on_state(0.0, wall=0.0)  # the sim publishes no IMU sample at or before t = 0: nothing to wait for
