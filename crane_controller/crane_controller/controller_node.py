@@ -88,8 +88,10 @@ class ControllerNode(Node):
         self._sway_matched = False  #: the sway subscription has been matched to a publisher (at least once)
         self.sway: dict[str, Sway] | None = None
         self.sway_valid = False
-        #: recent estimates (stamp, sway or None if invalid), oldest first: a lagging answer takes the one it waited for
-        self.sway_history: deque[tuple[float, dict[str, Sway] | None]] = deque(maxlen=64)
+        #: recent estimates (stamp, sway or None if invalid), oldest first: a lagging answer takes the one it waited
+        #: for, a step back — so two control periods of IMU samples, whatever the rate and period
+        self.sway_history: deque[tuple[float, dict[str, Sway] | None]] = deque(
+            maxlen=int(2 * self.imu_rate * p["control_period"]) + 8)
         self.sway_t = -math.inf
         self.sway_wall = -math.inf
         self.last_step_wall = 0.0

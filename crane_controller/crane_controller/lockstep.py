@@ -82,17 +82,15 @@ class LockstepGate:
         needed = self.sway_stamp_for(t, lag)
         # not matched yet: even t = 0 waits, so the plant does not start (and time out) before the estimates flow
         current = (needed < 0.0 or sway_t >= needed) and (matched or not wait_for_sway)
-        if current:
-            pass
-        elif wait_for_sway and not self.stalled:
-            # before the subscription matches, or before the first estimate (a starting estimator's first
-            # sample can take a while): the long wait, so the plant does not run ahead unpaced
-            short = matched and math.isfinite(sway_t)
-            if wall - self._pending_wall < (self.sway_wait_s if short else max(self.sway_wait_s, self.match_wait_s)):
-                return None
-            self.stalled = True
-            self.late_answers += 1
-        elif wait_for_sway:
+        if wait_for_sway and not current:
+            if not self.stalled:
+                # before the subscription matches, or before the first estimate (a starting estimator's first
+                # sample can take a while): the long wait, so the plant does not run ahead unpaced
+                short = matched and math.isfinite(sway_t)
+                limit = self.sway_wait_s if short else max(self.sway_wait_s, self.match_wait_s)
+                if wall - self._pending_wall < limit:
+                    return None
+                self.stalled = True
             self.late_answers += 1
         self.pending = None
         self.answered = max(self.answered, t)

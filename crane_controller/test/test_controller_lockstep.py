@@ -56,15 +56,21 @@ def test_an_answer_lost_while_the_sims_subscription_was_not_matched_is_repeated(
     ros.node.destroy_publisher(joints)
 
 
-def test_with_a_sway_publisher_the_answer_waits_for_the_steps_estimate(ros, controller):
-    """partial_state feeds the sway back: step k waits for step k's estimate. feedforward does not: step k waits
-    for step k−1's (the estimator runs in parallel with the plant, at most a step behind)."""
+def _probe_as_sim(ros, controller, law: str):
+    """The probe publishes joint_states and sway and takes cmd; the controller (``law``) is matched to both."""
     joints = ros.node.create_publisher(JointState, "/crane/joint_states", STATE_QOS)
     sway = ros.node.create_publisher(SwayEstimate, "/crane/sway", 10)
     cmds = ros.collect(AxisCommand, "/crane/cmd", 100)
-    controller(control_law="partial_state", lockstep_sway_wait_s=30.0)
+    controller(control_law=law, lockstep_sway_wait_s=30.0)
     ros.spin_until(lambda: ros.node.count_subscribers("/crane/sway") > 0 and
                    ros.node.count_subscribers("/crane/joint_states") > 0, 60, "the controller's subscriptions")
+    return joints, sway, cmds
+
+
+def test_with_a_sway_publisher_the_answer_waits_for_the_steps_estimate(ros, controller):
+    """partial_state feeds the sway back: step k waits for step k's estimate. feedforward does not: step k waits
+    for step k−1's (the estimator runs in parallel with the plant, at most a step behind)."""
+    joints, sway, cmds = _probe_as_sim(ros, controller, "partial_state")
     est = SwayEstimate(valid=True, rope_length=0.5, natural_frequency=4.4)
     sway.publish(est)  # an estimator that runs
     ros.spin_for(0.5)  # the controller's timer has seen the sway publisher
@@ -83,12 +89,7 @@ def test_with_a_sway_publisher_the_answer_waits_for_the_steps_estimate(ros, cont
 
 
 def test_feedforward_waits_for_the_previous_steps_estimate(ros, controller):
-    joints = ros.node.create_publisher(JointState, "/crane/joint_states", STATE_QOS)
-    sway = ros.node.create_publisher(SwayEstimate, "/crane/sway", 10)
-    cmds = ros.collect(AxisCommand, "/crane/cmd", 100)
-    controller(control_law="feedforward", lockstep_sway_wait_s=30.0)
-    ros.spin_until(lambda: ros.node.count_subscribers("/crane/sway") > 0 and
-                   ros.node.count_subscribers("/crane/joint_states") > 0, 60, "the controller's subscriptions")
+    joints, sway, cmds = _probe_as_sim(ros, controller, "feedforward")
     est = SwayEstimate(valid=True, rope_length=0.5, natural_frequency=4.4)
     est.header.stamp.sec, est.header.stamp.nanosec = 1, 0
     sway.publish(est)
