@@ -40,3 +40,23 @@ def test_nothing_cites_outside_the_repository():
             if OUTSIDE.search(line) and "test_bringup_docs.py" not in name:
                 hits.append(f"{name}:{i}: {line.strip()[:100]}")
     assert not hits, f"{len(hits)} lines cite outside the repo or a paper by number:\n" + "\n".join(hits[:40])
+
+
+def test_every_package_has_a_readme_that_the_front_page_links():
+    """The ROS convention: each package documents itself, and README.md's package map reaches every one."""
+    packages = sorted(p.parent.name for p in ROOT.glob("*/package.xml"))
+    assert len(packages) >= 12, packages
+    missing = [p for p in packages if not (ROOT / p / "README.md").is_file()]
+    assert not missing, f"packages without a README.md: {missing}"
+    front = (ROOT / "README.md").read_text()
+    unlinked = [p for p in packages if f"({p}/README.md)" not in front and f"({p}/)" not in front]
+    assert not unlinked, f"README.md's package map does not link: {unlinked}"
+    assert len(front.encode()) <= 15_000, f"README.md is {len(front.encode())} bytes (budget 15 kB)"
+
+
+def test_the_interfaces_readme_names_every_interface_file():
+    msgs = ROOT / "crane_msgs"
+    text = (msgs / "README.md").read_text()
+    files = sorted(f"{d}/{p.name}" for d in ("msg", "srv", "action") for p in (msgs / d).iterdir())
+    unnamed = [f for f in files if f"]({f})" not in text]
+    assert not unnamed, f"crane_msgs/README.md does not describe: {unnamed}"
