@@ -1,6 +1,7 @@
 """Benchmark: the CPU an idle by-hand stack burns — sim_node (lockstep, real_time_factor 1.0, the by-hand default),
 estimator_node, planner_node and controller_node (partial_state) on hoang_lab at a 20 ms period, nothing moving.
-Prints each process's CPU time over the window as a share of one core, and the sum (goal: <= 25 % summed).
+Prints each process's CPU time over the window as a share of one core, and the sum (goal: <= 25 % summed); per
+process also its threads' shares (``main``: the Python thread — executor and callbacks; the rest Fast DDS's).
 
     ./crane shell -c "python benchmarks/bench_stack_idle.py [--seconds 60] [--rtf 1.0] [--period 0.02]"
 
@@ -18,9 +19,23 @@ from crane_testing.harness import Harness, RosProbe, domain_for, release_domain
 TICK = os.sysconf("SC_CLK_TCK")
 
 
-def cpu_s(pid: int) -> float:
-    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / TICK  # utime, stime (fields 14, 15 of stat)
+def _ticks(stat: Path) -> int:
+    fields = stat.read_text().rsplit(")", 1)[1].split()
+    return int(fields[11]) + int(fields[12])  # utime, stime (fields 14, 15 of stat)
+
+
+def cpu_s(pid: int) -> dict[str, float]:
+    """CPU seconds of process ``pid``: ``total``, ``main`` (the Python thread: executor and callbacks) and per
+    other thread name (Fast DDS's receive, event and shared-memory threads; names with their numbers cut)."""
+    out = {"total": _ticks(Path(f"/proc/{pid}/stat")) / TICK, "main": 0.0}
+    for task in Path(f"/proc/{pid}/task").iterdir():
+        try:
+            ticks, name = _ticks(task / "stat"), (task / "comm").read_text().strip()
+        except OSError:  # a thread that just ended
+            continue
+        key = "main" if task.name == str(pid) else name.rstrip("0123456789.") or name
+        out[key] = out.get(key, 0.0) + ticks / TICK
+    return out
 
 
 def main() -> None:
@@ -50,9 +65,11 @@ def main() -> None:
         c1, wall = {p.name: cpu_s(p.pid) for p in procs}, time.monotonic() - t0
         total = 0.0
         for p in procs:
-            share = (c1[p.name] - c0[p.name]) / wall
-            total += share
-            print(f"{p.name:16s} {100 * share:6.1f} % of one core")
+            d = {k: (v - c0[p.name].get(k, 0.0)) / wall for k, v in c1[p.name].items()}
+            total += d["total"]
+            threads = ", ".join(f"{k} {100 * v:.1f}" for k, v in sorted(d.items(), key=lambda kv: -kv[1])
+                                if k != "total" and v >= 0.001)
+            print(f"{p.name:16s} {100 * d['total']:6.1f} % of one core ({threads})")
         print(f"{'sum':16s} {100 * total:6.1f} % of one core over {wall:.0f} s (real_time_factor {args.rtf}, "
               f"period {args.period * 1000:g} ms, load average {os.getloadavg()[0]:.1f})")
     finally:

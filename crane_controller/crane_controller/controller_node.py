@@ -333,7 +333,7 @@ class ControllerNode(Node):
 
 
 def main(argv: list[str] | None = None) -> int:
-    return run_node(PARAMS, ControllerNode, argv, executor="single")
+    return run_node(PARAMS, ControllerNode, argv, executor="events")  # docs/performance.md: ~2x less CPU
 
 
 if __name__ == "__main__":

@@ -205,7 +205,8 @@ def run_node(table: ParamTable, factory: Callable[[], Any], argv: list[str] | No
     ``executor``: ``"single"`` (rclpy's SingleThreadedExecutor) or ``"events"``
     (``rclpy.experimental.EventsExecutor``: about 3x less CPU per message; spun through ``spin_once``, because
     its ``spin()`` busy-loops without dispatching in these wheels). The environment variable
-    ``CRANE_EXECUTOR`` (single | events) overrides it, for benchmarks.
+    ``CRANE_EXECUTOR`` (single | events) overrides it, for benchmarks; ``CRANE_PROFILE=DIR`` writes a cProfile
+    of the spinning thread to ``DIR/<node>-<pid>.prof`` when the node ends.
     """
     executor = os.environ.get("CRANE_EXECUTOR", executor)
     args, _ = prepare_args(table, argv)
@@ -233,6 +234,7 @@ def run_node(table: ParamTable, factory: Callable[[], Any], argv: list[str] | No
     else:
         raise ValueError(f"executor: 'single' or 'events', got {executor!r}")
     code = 0
+    profile = _start_profile()
     try:
         ex.add_node(node)
         if executor == "events":
@@ -258,4 +260,27 @@ def run_node(table: ParamTable, factory: Callable[[], Any], argv: list[str] | No
         except Exception:  # noqa: BLE001
             pass
         rclpy.try_shutdown()
+        _stop_profile(profile, table.node)
     return code
+
+
+def _start_profile():
+    """``CRANE_PROFILE=DIR``: cProfile the spinning thread (executor and every callback), for benchmarks."""
+    if not os.environ.get("CRANE_PROFILE"):
+        return None
+    import cProfile
+    import time
+
+    prof = cProfile.Profile(time.thread_time)  # CPU time of this thread: waiting in the executor is not counted
+    prof.enable()
+    return prof
+
+
+def _stop_profile(prof, name: str) -> None:
+    """Write the profile to ``$CRANE_PROFILE/<node>-<pid>.prof`` (read it with ``python -m pstats``)."""
+    if prof is None:
+        return
+    prof.disable()
+    out = os.path.join(os.environ["CRANE_PROFILE"], f"{name}-{os.getpid()}.prof")
+    os.makedirs(os.path.dirname(out), exist_ok=True)
+    prof.dump_stats(out)

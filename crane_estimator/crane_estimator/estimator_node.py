@@ -85,7 +85,8 @@ class EstimatorNode(Node):
                                      else IMU_SENSOR_QOS)
         self.create_subscription(JointState, "joint_states", self._on_joints, JOINTS_QOS)
         wall_timer(self, p["diagnostics_period_s"], self._diagnostics)
-        self._poll_timer = wall_timer(self, min(0.05, p["step_wait_s"] / 2), self._poll)
+        # a step that waits for its samples (an IMU dropout) is answered within 1/8 s after step_wait_s
+        self._poll_timer = wall_timer(self, min(0.125, p["step_wait_s"] / 2), self._poll)
         self.get_logger().info(f"crane '{crane.name}', method '{cfg.method}', "
                                f"{'double' if cfg.pendulum.double else 'single'} pendulum, latency {latency} s, "
                                f"one estimate per {'joint_states step' if self.per_step else 'IMU sample'}")
@@ -224,7 +225,8 @@ class EstimatorNode(Node):
 
 
 def main(argv: list[str] | None = None) -> int:
-    return run_node(PARAMS, EstimatorNode, argv, executor="single")
+    """EventsExecutor: about 2x less CPU per message than the SingleThreadedExecutor (docs/performance.md)."""
+    return run_node(PARAMS, EstimatorNode, argv, executor="events")
 
 
 if __name__ == "__main__":

@@ -16,6 +16,7 @@ from crane_description.ros_params import declare_parameters, run_node
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
 
 from crane_msgs.msg import Reference
@@ -59,12 +60,14 @@ class PlannerNode(Node):
             load(self.default_crane)
         except CraneConfigError as exc:
             raise ValueError(f"crane: {exc}") from None
-        self.current: dict[str, float] = {}
+        self._current: dict[str, float] = {}
+        self._joints_raw: bytes | None = None  #: the newest joint_states, serialized (read when a request needs it)
         self.requests = 0
         self.failures = 0
         # transient local: get the sim's current (latched) state even if it was published before we started
         latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
-        self.create_subscription(JointState, p["joint_states_topic"], self._on_joints, latched)
+        # raw: 50 messages a second are only stored; one is decoded when a request (or the diagnostics) needs it
+        self.create_subscription(JointState, p["joint_states_topic"], self._on_joints, latched, raw=True)
         self.reference_pub = self.create_publisher(Reference, "reference", latched)
         self.create_service(PlanMove, "plan_move", self._on_plan_move)
         self.last_compute_ms = 0.0
@@ -73,10 +76,19 @@ class PlannerNode(Node):
         self.get_logger().info(f"plan_move ready (crane '{self.default_crane}', methods: "
                                f"{', '.join(available_methods())})")
 
-    def _on_joints(self, msg: JointState) -> None:
-        for name, pos in zip(msg.name, msg.position):
-            if name in ("trolley", "bridge", "hoist") and math.isfinite(pos):
-                self.current[name] = float(pos)
+    def _on_joints(self, raw: bytes) -> None:
+        self._joints_raw = raw
+
+    @property
+    def current(self) -> dict[str, float]:
+        """The newest finite position of each axis (from the newest joint_states; an axis it lacks or gives as
+        non-finite keeps its value from an earlier one)."""
+        if self._joints_raw is not None:
+            msg, self._joints_raw = deserialize_message(self._joints_raw, JointState), None
+            for name, pos in zip(msg.name, msg.position):
+                if name in ("trolley", "bridge", "hoist") and math.isfinite(pos):
+                    self._current[name] = float(pos)
+        return self._current
 
     def _on_plan_move(self, req: PlanMove.Request, res: PlanMove.Response) -> PlanMove.Response:
         self.requests += 1
@@ -143,7 +155,7 @@ class PlannerNode(Node):
 
 
 def main(argv: list[str] | None = None) -> int:
-    return run_node(PARAMS, PlannerNode, argv, executor="single")
+    return run_node(PARAMS, PlannerNode, argv, executor="events")  # docs/performance.md: ~2x less CPU
 
 
 if __name__ == "__main__":

@@ -18,8 +18,8 @@ most once per second, and the last valid command is held. An axis that runs into
 :mod:`crane_sim.end_stops`) is warned about and counted in /diagnostics.
 
 Parameters: one table, :data:`crane_sim.params.PARAMS` (``sim_node --help`` prints it); an unknown name, a wrong
-type or an out-of-range value exits with code 2 and a message naming it. Spun by rclpy's SingleThreadedExecutor; SIGINT
-and SIGTERM end it cleanly in every mode.
+type or an out-of-range value exits with code 2 and a message naming it. Spun by rclpy's EventsExecutor (through
+``spin_once``, :func:`crane_description.ros_params.run_node`); SIGINT and SIGTERM end it cleanly in every mode.
 """
 from __future__ import annotations
 
@@ -74,7 +74,8 @@ class SimNode(Node):
         self.real_time_factor = p["real_time_factor"]
         self.stale = 0  #: lockstep: cmds stamped with another state's time (not applied)
         self._pace: tuple[float, float] | None = None  #: (wall, sim) anchor of the real_time_factor pacing
-        self._pace_timer = None
+        self._pace_timer = None  #: one wall timer, re-armed for each paced step (creating one per step costs more)
+        self._pacing = False  #: the pace timer is armed: a step is due at its expiry
         self.max_steps = p["max_steps"]
         self.publish_markers = p["publish_visualization"]
         self.marker_period_s = p["visualization_period_s"]
@@ -111,7 +112,8 @@ class SimNode(Node):
         if self.mode == "realtime":
             wall_timer(self, period, self._realtime_tick)
         else:
-            wall_timer(self, min(0.05, self.cmd_timeout_s / 4), self._lockstep_watchdog)
+            # polled at an eighth of the timeout (at least 50 ms): a timeout is seen within 1/8 of it late
+            wall_timer(self, max(0.05, self.cmd_timeout_s / 8), self._lockstep_watchdog)
         self.get_logger().info(
             f"crane '{self.config.crane}', model '{self.sim.model_name}', axes {', '.join(self.sim.axes)}, "
             f"{self.mode}, control period {period} s, physics {self.config.physics_dt} s")
@@ -169,8 +171,12 @@ class SimNode(Node):
         if delay <= 0:
             self._advance()
             return
-        self._cancel_pace_timer()
-        self._pace_timer = wall_timer(self, delay, self._paced_tick)
+        if self._pace_timer is None:
+            self._pace_timer = wall_timer(self, delay, self._paced_tick)
+        else:
+            self._pace_timer.timer_period_ns = max(1, int(delay * 1e9))
+            self._pace_timer.reset()
+        self._pacing = True
 
     def _due(self, r: float) -> float:
         """Wall time at which the next step is due."""
@@ -178,15 +184,15 @@ class SimNode(Node):
         return wall0 + (self.sim.t + self.config.control_period - sim0) / r
 
     def _paced_tick(self) -> None:
+        due = self._pacing  # (a tick already queued when a reset cancelled the step is not a step)
         self._cancel_pace_timer()
-        if not self.stopped and self.context.ok():
+        if due and not self.stopped and self.context.ok():
             self._advance()
 
     def _cancel_pace_timer(self) -> None:
         if self._pace_timer is not None:
             self._pace_timer.cancel()
-            self.destroy_timer(self._pace_timer)
-            self._pace_timer = None
+        self._pacing = False
 
     # ---- stepping ----------------------------------------------------------------------------------------
     def _advance(self) -> None:
@@ -207,7 +213,7 @@ class SimNode(Node):
     def _lockstep_watchdog(self) -> None:
         """Before the first answer: wait quietly (the start-up INFO line says for what). After it: a missing
         answer is a timeout — counted, warned (throttled), and the sim steps holding the last command."""
-        if (self.stopped or not self.answered or self._pace_timer is not None
+        if (self.stopped or not self.answered or self._pacing
                 or time.monotonic() - self._waiting_since < self.cmd_timeout_s):
             return
         self.timeouts += 1
@@ -304,10 +310,10 @@ class SimNode(Node):
 def main(argv: list[str] | None = None) -> int:
     """``sim_node``: strict parameters (``--help``, unknown names exit 2), clean SIGINT/SIGTERM.
 
-    SingleThreadedExecutor: rclpy.experimental.EventsExecutor's ``spin()`` (Jazzy wheels) fires no timers
-    (0 calls of a 50 Hz timer in 2 s; ``spin_once`` does fire them) and does not return after shutdown, so a
-    realtime sim_node never stepped and ignored SIGTERM."""
-    return run_node(PARAMS, SimNode, argv, executor="single")
+    EventsExecutor, spun through ``spin_once`` (its ``spin()`` in the Jazzy wheels fires no timers and does not
+    return after shutdown): a timer callback costs 114 µs of CPU against 728 µs in the SingleThreadedExecutor
+    (docs/performance.md, idle stack)."""
+    return run_node(PARAMS, SimNode, argv, executor="events")
 
 
 if __name__ == "__main__":
