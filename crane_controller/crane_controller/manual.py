@@ -139,6 +139,7 @@ class ManualReference:
         self.rope = rope_length
         self._modes_cache: dict[int, tuple[float, float]] = {}
         self._model_cache: dict[int, tuple[np.ndarray, np.ndarray, int, int]] = {}
+        self._seq_cache: dict[tuple[str, int], shapers.ImpulseSequence] = {}
         longest = max(self._sequence(config.shaper, crane.rope.max_length).duration,
                       self._sequence(config.shaper, crane.rope.min_length).duration)
         # a unity-magnitude shaper uses the whole acceleration limit all through its window: with sway feedback
@@ -175,7 +176,12 @@ class ManualReference:
         return self._modes_cache[key]
 
     def _sequence(self, name: str, rope: float) -> shapers.ImpulseSequence:
-        return shapers.multi_mode(name, self.modes(rope))
+        key = (name, int(round(rope * 1000)))  # one object per rope mm: the axes cache their window on it
+        if key not in self._seq_cache:
+            if len(self._seq_cache) > 256:
+                self._seq_cache.clear()
+            self._seq_cache[key] = shapers.multi_mode(name, self.modes(rope))
+        return self._seq_cache[key]
 
     def _discrete_model(self, rope: float):
         key = int(round(rope * 1000))
@@ -330,4 +336,5 @@ class ManualReference:
                 "speed_reference": {a: s.vs for a, s in self.ax.items()},
                 "unshaped_speed": {a: s.u for a, s in self.ax.items()},
                 "hoist_speed": self.hoist_speed,
+                "limited_steps": {a: s.limited_steps for a, s in self.ax.items()},
                 "releases": [dict(vars(r), overtravel=r.overtravel) for r in self.releases[-10:]]}

@@ -9,8 +9,19 @@ principles", Automatica 44, 2008: any operator command shaped this way leaves th
 
 with the impulses (Aᵢ, tᵢ) of the *current* rope (:mod:`crane_description.shapers`; the delays follow the hoist,
 Singhose, Porter, Kenison & Kriikku, "Effects of hoisting on the input shaping control of gantry cranes", Control
-Eng. Pract. 8(10), 2000). Since Σ Aᵢ = 1 the shaped position comes to rest exactly where the unshaped one does,
-and for positive or unity-magnitude shapers the shaped speed stays inside [0, u] of a step (within the limits).
+Eng. Pract. 8(10), 2000). Since Σ Aᵢ = 1 the shaped position comes to rest exactly where the unshaped one does.
+
+Limits of the shaped reference: a positive shaper's output is a convex combination of past u, so |v_s| ≤ v_max
+and |v̇_s| ≤ a_max follow from u's limits. A unity-magnitude shaper (+1, −1, +1, …) keeps a single step of u
+inside [0, u], but not an arbitrary input: a reversal released inside its window sums +u, −(−u), … up to 2 u
+(1.57 × rated measured on ornl_overhead's UM-ZVD) and 3 a_max — Singhose's negative shapers are valid only for
+inputs whose steps keep the shaped sum in range. So for a shaper with negative impulses each step of u is
+*limited* (:meth:`ShapedAxis._admissible`): the shaped speed the history has already committed to, with u held
+from now on, plus the new step's shaped step response, must stay within ±v_max and change by at most a_max·dt at
+every sample of the shaper's window; the largest fraction λ ∈ [0, 1] of the step that keeps it there is taken
+(λ = 0 always is admissible: what was committed was checked when it was committed). The reference stays the
+shaped signal of u — sway-free, and at rest where u's integral is — only u lags the stick while the window
+would overshoot (at most one shaper window: once u has been held that long the output equals u again).
 
 Goals: ``goto(x, speed)`` drives u along the discrete braking curve to stop x_u at x (inching, return to the
 release point); walls (soft approach): the unshaped speed is capped by the braking curve to the wall, so the
@@ -49,6 +60,8 @@ class ShapedAxis:
         self.goal_speed = 0.0
         self.last_moving_t = -math.inf  #: s, the last step with u ≠ 0 (or a goal pending)
         self.xs, self.vs = float(position), 0.0
+        self.limited_steps = 0  #: steps of u limited so the unity-magnitude shaped speed stays in range
+        self._window: tuple | None = None  #: (seq, samples, indices, fractions, unit step) of _admissible
 
     @property
     def history_s(self) -> float:
@@ -97,6 +110,11 @@ class ShapedAxis:
         elif target < 0:
             target = max(target, -braking_speed(self.x - lo, a, dt, -self.u))
         u_new = max(self.u - a * dt, min(self.u + a * dt, target))
+        if u_new != self.u and np.any(seq.amplitudes < 0):
+            lam = self._admissible(u_new - self.u, seq)
+            if lam < 1.0:
+                u_new, snap = self.u + lam * (u_new - self.u), False
+                self.limited_steps += 1
         x_new = self.x + 0.5 * (self.u + u_new) * dt
         if snap:
             x_new, u_new = snap_to, 0.0
@@ -109,6 +127,39 @@ class ShapedAxis:
         self.vs = float(seq.amplitudes @ self._sample(delays, self.u_hist))
         self.xs = float(seq.amplitudes @ self._sample(delays, self.x_hist))
         return self.xs, self.vs
+
+    def _admissible(self, du: float, seq: ImpulseSequence) -> float:
+        """The largest λ ∈ [0, 1] such that the step λ·du of u now keeps the shaped speed within ±v_max and its
+        change within a_max·dt per step over the shaper's window, u held after it (see the module docstring)."""
+        dt, n = self.dt, len(self.u_hist)
+        if self._window is None or self._window[0] is not seq:
+            m = int(math.ceil(seq.duration / dt)) + 2
+            f = np.minimum(seq.times / dt, n - 3)
+            idx = n + np.arange(m)[:, None] - f[None, :]  # future sample j, impulse i → index in [history | held]
+            i0 = np.floor(idx).astype(int)
+            fr = idx - i0
+            self._window = (seq, m, i0, fr, np.clip(idx - (n - 1), 0.0, 1.0) @ seq.amplitudes)
+        _, m, i0, fr, unit = self._window
+        held = np.concatenate([self.u_hist[(self.k + 1 + np.arange(n)) % n], np.full(m + 1, self.u)])
+        committed = ((1.0 - fr) * held[i0] + fr * held[i0 + 1]) @ seq.amplitudes
+        step = unit * du  # the step du at t_next, shaped
+        c = np.concatenate([committed, np.diff(np.r_[self.vs, committed])])
+        d = np.concatenate([step, np.diff(np.r_[0.0, step])])
+        bound = np.concatenate([np.full(m, self.v_max), np.full(m, self.a_max * dt)]) * (1.0 + 1e-9) + 1e-12
+        hi, lo = np.inf, 0.0  # c + λ d ∈ [−bound, bound]
+        pos, neg = d > 1e-15, d < -1e-15
+        if pos.any():
+            hi = min(hi, float(np.min((bound[pos] - c[pos]) / d[pos])))
+            lo = max(lo, float(np.max((-bound[pos] - c[pos]) / d[pos])))
+        if neg.any():
+            hi = min(hi, float(np.min((-bound[neg] - c[neg]) / d[neg])))
+            lo = max(lo, float(np.max((bound[neg] - c[neg]) / d[neg])))
+        if hi >= lo and hi >= 0.0:
+            return max(0.0, min(1.0, hi))
+        # the committed output itself is out of range (the rope, so the shaper, changed under it): the λ of 0
+        # and 1 that violates less
+        over = [float(np.max(np.abs(c + x * d) - bound)) for x in (0.0, 1.0)]
+        return 0.0 if over[0] < over[1] else 1.0
 
     def at_rest(self, t: float, seq: ImpulseSequence) -> bool:
         """No unshaped motion pending and the shaper's whole window has seen it at rest."""
