@@ -63,3 +63,18 @@ def pytest_make_collect_report(collector):
         if "rclpy" in reason or "crane_msgs" in reason:  # a module of DDS tests skipped because ROS is missing
             rep.outcome = "failed"
             rep.longrepr = f"DDS test module skipped under CI=true (a skipped DDS test fails the run): {reason}"
+
+
+@pytest.hookimpl(tryfirst=True)  # before any other plugin looks at the marks (xdist reads them at collection end)
+def pytest_collection_modifyitems(config, items):
+    """Work units for ``./crane test``'s workers (pytest-xdist, ``--dist loadgroup``).
+
+    Every DDS test is in one group, so DDS stacks never run two at a time (their timing checks hold as on one
+    worker) while the library tests run beside them; any other test stays with its module, so a module-scoped
+    fixture is built once. An explicit ``xdist_group`` mark wins. Without xdist the marks do nothing.
+    """
+    for item in items:
+        if item.get_closest_marker("xdist_group") is not None:
+            continue
+        group = "dds" if item.get_closest_marker("dds") is not None else item.nodeid.split("::", 1)[0]
+        item.add_marker(pytest.mark.xdist_group(group))

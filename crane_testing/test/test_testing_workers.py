@@ -1,0 +1,49 @@
+"""./crane test's work units on pytest-xdist workers: every DDS test in one unit (two DDS stacks never run at
+once, so their timing checks see the load of one stack), every other test with its module."""
+import json
+import os
+import subprocess
+import sys
+import textwrap
+
+MODULE = textwrap.dedent("""
+    import json, os, time
+    import pytest
+
+    def _log(name):
+        with open(os.environ["WHO_RAN"], "a") as f:
+            f.write(json.dumps({{"test": name, "worker": os.environ.get("PYTEST_XDIST_WORKER", "main"),
+                                 "t0": time.monotonic()}}) + "\\n")
+        time.sleep(0.2)
+
+    @pytest.mark.dds
+    @pytest.mark.parametrize("k", range(3))
+    def test_dds_{m}(k):
+        _log("dds_{m}_%d" % k)
+
+    @pytest.mark.parametrize("k", range(3))
+    def test_lib_{m}(k):
+        _log("lib_{m}_%d" % k)
+""")
+
+
+def test_dds_tests_share_one_worker_and_modules_stay_whole(tmp_path):
+    for m in "abc":
+        (tmp_path / f"test_inner_{m}.py").write_text(MODULE.format(m=m))
+    (tmp_path / "pytest.ini").write_text("[pytest]\nmarkers =\n    dds: dds\n")
+    log = tmp_path / "who.jsonl"
+    env = {**os.environ, "WHO_RAN": str(log)}
+    env.pop("CI", None)
+    run = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "crane_testing.pytest_plugin", "-p",
+                          "no:cacheprovider", "-n", "2", "--dist", "loadgroup", str(tmp_path)],
+                         capture_output=True, text=True, env=env, cwd=tmp_path, timeout=120)
+    assert run.returncode == 0, run.stdout + run.stderr
+    rows = [json.loads(line) for line in log.read_text().splitlines()]
+    assert len(rows) == 18
+    dds_workers = {r["worker"] for r in rows if r["test"].startswith("dds")}
+    assert len(dds_workers) == 1 and dds_workers != {"main"}, dds_workers
+    for m in "abc":
+        lib = {r["worker"] for r in rows if r["test"].startswith(f"lib_{m}")}
+        assert len(lib) == 1, (m, lib)
+    # the two workers overlapped: the suite did run in parallel
+    assert len({r["worker"] for r in rows}) == 2
