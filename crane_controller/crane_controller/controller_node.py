@@ -23,7 +23,8 @@ import math
 import time
 
 from crane_description import load
-from crane_description.ros_common import Timeline, diagnostics, stamp_s, to_stamp, wall_timer
+from crane_description.cdr import Codec
+from crane_description.ros_common import NS, Timeline, diagnostics, stamp_ns, to_stamp, wall_timer
 from crane_description.ros_params import declare_parameters, run_node
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.action import ActionServer, CancelResponse
@@ -52,6 +53,10 @@ from .types import AxisMeas, StopCause, Sway
 OUT_QOS = QoSProfile(depth=500, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 STATE_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 SWAY_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+#: the loop topics are taken raw and published serialized by crane_description.cdr: no Python message objects per
+#: message (docs/performance.md "Idle stack")
+JOINTS_CDR, SWAY_CDR = Codec(JointState), Codec(SwayEstimate)
+CMD_CDR, STATUS_CDR = Codec(AxisCommand), Codec(ControllerStatus)
 _MODE = {"velocity": AxisCommand.MODE_VELOCITY, "force": AxisCommand.MODE_FORCE,
          "acceleration": AxisCommand.MODE_ACCELERATION}
 
@@ -91,8 +96,8 @@ class ControllerNode(Node):
         self.status_pub = self.create_publisher(ControllerStatus, "controller/status", OUT_QOS)
         self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
         wall_timer(self, p["diagnostics_period_s"], self._publish_diagnostics)
-        self.create_subscription(JointState, "joint_states", self._on_joints, STATE_QOS)
-        self.create_subscription(SwayEstimate, "sway", self._on_sway, SWAY_QOS)
+        self.create_subscription(JointState, "joint_states", self._on_joints, STATE_QOS, raw=True)
+        self.create_subscription(SwayEstimate, "sway", self._on_sway, SWAY_QOS, raw=True)
         self.create_subscription(ReferenceMsg, "reference", self._on_reference, 10)
         self.joy_pub = None
         if self.manual.rows is None:
@@ -112,14 +117,15 @@ class ControllerNode(Node):
                                f"{self.manual.source}")
 
     # ---- inputs ------------------------------------------------------------------------------------------
-    def _on_joints(self, msg: JointState) -> None:
-        t = stamp_s(msg.header.stamp)
+    def _on_joints(self, raw: bytes) -> None:
+        sec, nanosec, _frame, names, position, velocity, _effort = JOINTS_CDR.decode(raw)
+        t = sec + nanosec * 1e-9
         if self.timeline.jumped_back(t):
             self._restart(t)
         elif t <= self.meas_t:
             return  # the same state again
-        vel = list(msg.velocity) + [0.0] * (len(msg.name) - len(msg.velocity))
-        m = {n: AxisMeas(float(x), float(v)) for n, x, v in zip(msg.name, msg.position, vel)}
+        vel = velocity + [0.0] * (len(names) - len(velocity))
+        m = {n: AxisMeas(x, v) for n, x, v in zip(names, position, vel)}
         if not all(a in m for a in self.core.axes) or not all(math.isfinite(m[a].position) for a in self.core.axes):
             self.get_logger().warning(f"joint_states without finite {', '.join(self.core.axes)}: ignored",
                                       throttle_duration_sec=1.0)
@@ -129,13 +135,15 @@ class ControllerNode(Node):
             self.sync.on_state(t)
             self._answer()
 
-    def _on_sway(self, msg: SwayEstimate) -> None:
-        t = stamp_s(msg.header.stamp)
-        ok = msg.valid and all(math.isfinite(v) for v in (msg.sway_x, msg.sway_y, msg.sway_x_rate, msg.sway_y_rate))
+    def _on_sway(self, raw: bytes) -> None:
+        v = SWAY_CDR.decode(raw)
+        t = v[0] + v[1] * 1e-9
+        sway_x, sway_y, sway_x_rate, sway_y_rate = v[3:7]
+        external_x, external_y, _rope, _freq, valid, _status = v[23:29]
+        ok = valid and all(math.isfinite(x) for x in (sway_x, sway_y, sway_x_rate, sway_y_rate))
         # the estimated external force per unit load mass: a non-finite one is no knowledge (0), not a bad sway
-        ux, uy = (v if math.isfinite(v) else 0.0 for v in (msg.external_accel_x, msg.external_accel_y))
-        sway = ({"x": Sway(msg.sway_x, msg.sway_x_rate, ux), "y": Sway(msg.sway_y, msg.sway_y_rate, uy)}
-                if ok else None)
+        ux, uy = (x if math.isfinite(x) else 0.0 for x in (external_x, external_y))
+        sway = ({"x": Sway(sway_x, sway_x_rate, ux), "y": Sway(sway_y, sway_y_rate, uy)} if ok else None)
         if t < self.sway_t - 1e-6 and t > self.meas_t + 1e-6:
             return  # an estimate from before a reset, arriving late
         self.sway = sway
@@ -254,10 +262,8 @@ class ControllerNode(Node):
                                rope_length=hoist.position if hoist is not None and hoist.position > 0 else None)
         if out.state == STOPPING and before != STOPPING and not ok:
             self.get_logger().error(f"watchdog: {why}; controlled stop")
-        cmd = AxisCommand(mode=_MODE[out.mode], trolley=float(out.values.get("trolley", 0.0)),
-                          bridge=float(out.values.get("bridge", 0.0)), hoist=float(out.values.get("hoist", 0.0)))
-        cmd.header.stamp = to_stamp(t)
-        self.cmd_pub.publish(cmd)
+        self.cmd_pub.publish(CMD_CDR.encode([*divmod(stamp_ns(t), NS), "", _MODE[out.mode],
+                                             *(float(out.values.get(a, 0.0)) for a in ("trolley", "bridge", "hoist"))]))
         self._publish_status(t, out)
         self.goals.step(t, out)
         if self.followed_until is not None and self.goals.handle is None and (
@@ -284,16 +290,13 @@ class ControllerNode(Node):
             m = self.manual
             message = (f"manual operation ({m.source}): shaper {m.config.shaper if m.antisway else 'none'}, "
                        f"anti-sway {'on' if m.antisway else 'off'}")
-        s = ControllerStatus(state=self.core.state, control_law=self.cfg.law, message=message,
-                             cause=int(out.cause), saturated=bool(out.saturated),
-                             position_error=float(out.position_error))
-        s.header.stamp = to_stamp(t)
-        s.watchdog_ok = self.core.state != FAULT and self._sway_verdict(t)[0]
-        s.ready = self.core.state != FAULT and (not self.core.needs_sway or self.sway_ready())
-        s.sway_x, s.sway_y = float(out.sway.get("x", 0.0)), float(out.sway.get("y", 0.0))
-        s.command_trolley = float(out.values.get("trolley", 0.0))
-        s.command_bridge = float(out.values.get("bridge", 0.0))
-        self.status_pub.publish(s)
+        watchdog_ok = self.core.state != FAULT and self._sway_verdict(t)[0]
+        ready = self.core.state != FAULT and (not self.core.needs_sway or self.sway_ready())
+        self.status_pub.publish(STATUS_CDR.encode([  # crane_msgs/ControllerStatus, field by field
+            *divmod(stamp_ns(t), NS), "", self.core.state, self.cfg.law, bool(out.saturated), bool(watchdog_ok),
+            float(out.position_error), float(out.sway.get("x", 0.0)), float(out.sway.get("y", 0.0)),
+            float(out.values.get("trolley", 0.0)), float(out.values.get("bridge", 0.0)), int(out.cause),
+            bool(ready), message]))
 
     def _publish_diagnostics(self) -> None:
         c = self.core

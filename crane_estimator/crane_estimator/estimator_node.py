@@ -16,10 +16,12 @@ from __future__ import annotations
 import time
 from collections import deque
 from dataclasses import replace
+from typing import NamedTuple
 
 import numpy as np
 from crane_description import load
-from crane_description.ros_common import Timeline, diagnostics, msg_ns, stamp_s, to_stamp, wall_timer
+from crane_description.cdr import Codec
+from crane_description.ros_common import NS, Timeline, diagnostics, stamp_ns, wall_timer
 from crane_description.ros_params import declare_parameters, run_node
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.node import Node
@@ -42,6 +44,29 @@ JOINTS_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE, dura
 #: writer: 2000 estimates, reliable + transient-local (a late controller or recorder gets the history)
 SWAY_QOS = QoSProfile(depth=2000, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 REJECT_KEYS = ("non_finite", "stamp_backwards", "stamp_repeated", "stamp_late", "wrong_frame")
+#: every topic is taken raw and (de)serialized by crane_description.cdr: no Python message objects per message
+#: (docs/performance.md "Idle stack")
+IMU_CDR, JOINTS_CDR, SWAY_CDR = Codec(Imu), Codec(JointState), Codec(SwayEstimate)
+_IMU_AT = [IMU_CDR.names.index(n) for n in ("angular_velocity.x", "angular_velocity_covariance[0]",
+                                             "linear_acceleration.x", "linear_acceleration_covariance[0]")]
+
+
+class ImuIn(NamedTuple):
+    """One received IMU message: what the filter takes of it."""
+
+    stamp_ns: int
+    stamp: float  #: seconds (ros_common.stamp_s's arithmetic)
+    frame_id: str
+    accel: tuple[float, float, float]
+    gyro: tuple[float, float, float]
+    accel_cov: list[float]
+    gyro_cov: list[float]
+
+    @classmethod
+    def from_cdr(cls, raw: bytes) -> ImuIn:
+        v = IMU_CDR.decode(raw)
+        g, gc, a, ac = _IMU_AT
+        return cls(v[0] * NS + v[1], v[0] + v[1] * 1e-9, v[2], tuple(v[a:a + 3]), tuple(v[g:g + 3]), v[ac:ac + 9], v[gc:gc + 9])
 
 
 class EstimatorNode(Node):
@@ -78,12 +103,14 @@ class EstimatorNode(Node):
         self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
         self._twins: dict[str, deque] = {"reliable": deque(maxlen=256), "sensor": deque(maxlen=256)}
         if p["imu_qos"] == "both":
-            self.create_subscription(Imu, "hook/imu", lambda m: self._on_imu_from("reliable", m), IMU_QOS)
-            self.create_subscription(Imu, "hook/imu", lambda m: self._on_imu_from("sensor", m), IMU_SENSOR_QOS)
+            self.create_subscription(Imu, "hook/imu", lambda r: self._on_imu_from("reliable", ImuIn.from_cdr(r)),
+                                     IMU_QOS, raw=True)
+            self.create_subscription(Imu, "hook/imu", lambda r: self._on_imu_from("sensor", ImuIn.from_cdr(r)),
+                                     IMU_SENSOR_QOS, raw=True)
         else:
-            self.create_subscription(Imu, "hook/imu", self._on_imu, IMU_QOS if p["imu_qos"] == "loop"
-                                     else IMU_SENSOR_QOS)
-        self.create_subscription(JointState, "joint_states", self._on_joints, JOINTS_QOS)
+            self.create_subscription(Imu, "hook/imu", lambda r: self._on_imu(ImuIn.from_cdr(r)),
+                                     IMU_QOS if p["imu_qos"] == "loop" else IMU_SENSOR_QOS, raw=True)
+        self.create_subscription(JointState, "joint_states", self._on_joints, JOINTS_QOS, raw=True)
         wall_timer(self, p["diagnostics_period_s"], self._diagnostics)
         # a step that waits for its samples (an IMU dropout) is answered within 1/8 s after step_wait_s
         self._poll_timer = wall_timer(self, min(0.125, p["step_wait_s"] / 2), self._poll)
@@ -92,28 +119,29 @@ class EstimatorNode(Node):
                                f"one estimate per {'joint_states step' if self.per_step else 'IMU sample'}")
 
     # ---- inputs ------------------------------------------------------------------------------------------
-    def _on_imu_from(self, source: str, m: Imu) -> None:
+    def _on_imu_from(self, source: str, m: ImuIn) -> None:
         """One IMU message from one of the two readers; its twin from the other reader is dropped."""
         other = self._twins["sensor" if source == "reliable" else "reliable"]
-        key = msg_ns(m.header.stamp)
+        key = m.stamp_ns
         if key in other:
             other.remove(key)
             return
         self._twins[source].append(key)
         self._on_imu(m)
 
-    def _on_imu(self, m: Imu) -> None:
+    def _on_imu(self, m: ImuIn) -> None:
         self.received += 1
-        self._apply(self.sync.imu(stamp_s(m.header.stamp), m, time.monotonic()))
+        self._apply(self.sync.imu(m.stamp, m, time.monotonic()))
 
-    def _on_joints(self, m: JointState) -> None:
-        t = stamp_s(m.header.stamp)
-        if len(m.position) != len(m.name):
+    def _on_joints(self, raw: bytes) -> None:
+        sec, nanosec, _frame, names, position, _vel, _eff = JOINTS_CDR.decode(raw)
+        t = sec + nanosec * 1e-9
+        if len(position) != len(names):
             self.est.counts["joints_malformed"] += 1
             return
         if self.timeline.jumped_back(t):
             self._restart(t)
-        self.est.joints(t, m.name, m.position)
+        self.est.joints(t, names, position)
         self._apply(self.sync.joints(t, time.monotonic()))
 
     def _poll(self) -> None:
@@ -142,10 +170,8 @@ class EstimatorNode(Node):
             else:
                 self._answer_step(item)
 
-    def _process(self, m: Imu) -> None:
-        a, w = m.linear_acceleration, m.angular_velocity
-        e = self.est.imu(stamp_s(m.header.stamp), (a.x, a.y, a.z), (w.x, w.y, w.z), m.header.frame_id,
-                         list(m.linear_acceleration_covariance), list(m.angular_velocity_covariance))
+    def _process(self, m: ImuIn) -> None:
+        e = self.est.imu(m.stamp, m.accel, m.gyro, m.frame_id, m.accel_cov, m.gyro_cov)
         if e is None:
             self.get_logger().warning(f"imu sample rejected ({self._rejected_text()})", throttle_duration_sec=1.0)
             return
@@ -181,17 +207,11 @@ class EstimatorNode(Node):
     def _publish(self, e: Estimate) -> None:
         if e.stamp <= self.last_published + 1e-9:
             return  # strictly increasing stamps (a step answered at the stamp of its own sample)
-        msg = SwayEstimate()
-        msg.header.stamp = to_stamp(e.stamp)
-        msg.header.frame_id = self.est.cfg.frame_id
-        msg.sway_x, msg.sway_y = float(e.sway[0]), float(e.sway[1])
-        msg.sway_x_rate, msg.sway_y_rate = float(e.rate[0]), float(e.rate[1])
-        msg.covariance = [float(v) for v in e.covariance.ravel()]
-        msg.rope_length, msg.natural_frequency = float(e.rope_length), float(e.natural_frequency)
-        if e.disturbance is not None:  # the pendulum EKF's external force per unit load mass (else 0)
-            msg.external_accel_x, msg.external_accel_y = float(e.disturbance[0]), float(e.disturbance[1])
-        msg.valid, msg.status = bool(e.valid), e.status
-        self.sway_pub.publish(msg)
+        ux, uy = (0.0, 0.0) if e.disturbance is None else e.disturbance  # the pendulum EKF's external force
+        self.sway_pub.publish(SWAY_CDR.encode([                         # per unit load mass (else 0)
+            *divmod(stamp_ns(e.stamp), NS), self.est.cfg.frame_id, float(e.sway[0]), float(e.sway[1]),
+            float(e.rate[0]), float(e.rate[1]), *e.covariance.ravel().tolist(), float(ux), float(uy),
+            float(e.rope_length), float(e.natural_frequency), bool(e.valid), e.status]))
         self.last_published = e.stamp
         self.published += 1
 

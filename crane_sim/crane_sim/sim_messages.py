@@ -2,11 +2,16 @@
 
 Per-step messages are built once and refilled (the publisher serializes at ``publish``, so reuse is safe): the
 JointState's names, the Imu's frame and covariances and the CraneState's frame are set at construction only.
+The ``*_bytes`` builders give the same messages serialized (:mod:`crane_description.cdr`; sim_node publishes
+them: no Python message object per message, docs/performance.md "Idle stack").
 """
 from __future__ import annotations
 
 from builtin_interfaces.msg import Time
+from crane_description.cdr import Codec
+from crane_description.ros_common import NS, stamp_ns
 from geometry_msgs.msg import Point
+from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu, JointState
 from visualization_msgs.msg import Marker, MarkerArray
 
@@ -17,6 +22,12 @@ from .simulator import CraneSimulator
 TRUTH_FIELDS = ("trolley", "trolley_velocity", "bridge", "bridge_velocity", "rope_length", "rope_rate",
                 "sway_x", "sway_y", "sway_x_rate", "sway_y_rate", "twist", "payload_mass",
                 "load_sway_x", "load_sway_y", "load_sway_x_rate", "load_sway_y_rate")
+
+
+IMU_CDR, JOINTS_CDR, TRUTH_CDR, CLOCK_CDR = Codec(Imu), Codec(JointState), Codec(CraneState), Codec(Clock)
+_GYRO, _ACCEL = IMU_CDR.names.index("angular_velocity.x"), IMU_CDR.names.index("linear_acceleration.x")
+_TRUTH_AT = {n: TRUTH_CDR.names.index(n) for n in TRUTH_FIELDS}
+_HAS_LOAD = TRUTH_CDR.names.index("has_load_pendulum")
 
 
 class StateMessages:
@@ -34,6 +45,39 @@ class StateMessages:
         self._imu.angular_velocity_covariance = [gyro_var, 0.0, 0.0, 0.0, gyro_var, 0.0, 0.0, 0.0, gyro_var]
         self._truth = CraneState()
         self._truth.header.frame_id = world_frame
+        self._markers: tuple[MarkerArray, float] | None = None  #: built at the first markers() call
+        self._imu_values = IMU_CDR.flatten(self._imu)  # templates of the serialized forms: stamps and readings
+        self._truth_values = TRUTH_CDR.flatten(self._truth)  # are filled in per message
+
+    # ---- serialized (what sim_node publishes) ------------------------------------------------------------
+    def imu_bytes(self, sample) -> bytes:
+        v = self._imu_values
+        v[0], v[1] = divmod(stamp_ns(sample.stamp), NS)
+        v[_GYRO:_GYRO + 3] = sample.gyro
+        v[_ACCEL:_ACCEL + 3] = sample.accel
+        return IMU_CDR.encode(v)
+
+    def joints_bytes(self, t: float) -> bytes:
+        readings = self.sim.joints()
+        names = self._joints.name
+        return JOINTS_CDR.encode([*divmod(stamp_ns(t), NS), "", names, [readings[a].position for a in names],
+                                  [readings[a].velocity for a in names], []])
+
+    def truth_bytes(self, t: float) -> bytes:
+        s = self.sim.truth()
+        v = self._truth_values
+        v[0], v[1] = divmod(stamp_ns(t), NS)
+        for name, i in _TRUTH_AT.items():
+            if name in s:
+                v[i] = float(s[name])
+        v[_HAS_LOAD] = "load_sway_x" in s
+        return TRUTH_CDR.encode(v)
+
+    @staticmethod
+    def clock_bytes(t: float) -> bytes:
+        return CLOCK_CDR.encode(divmod(stamp_ns(t), NS))
+
+    # ---- message objects ---------------------------------------------------------------------------------
 
     def joints(self, stamp: Time) -> JointState:
         m = self._joints
@@ -62,15 +106,35 @@ class StateMessages:
         return m
 
     def markers(self, stamp: Time) -> MarkerArray:
+        """The crane as markers: built once (the shapes), the poses and points refilled per call."""
         g = self.sim.geometry()
+        if self._markers is None:
+            self._markers = self._build_markers("load" in g)
+        arr, size = self._markers
+        by_ns = {m.ns: m for m in arr.markers}
+        tr, hook = g["trolley"], g["hook"]
+        load = g.get("load", hook)
+        for m in arr.markers:
+            m.header.stamp = stamp
+        _set(by_ns["girder"].pose.position, None, tr[1], None)
+        _set(by_ns["trolley"].pose.position, tr[0], tr[1], 0.0)
+        _set(by_ns["rope"].points[0], tr[0], tr[1], 0.0)
+        _set(by_ns["rope"].points[1], hook[0], hook[1], hook[2])
+        _set(by_ns["hook"].pose.position, hook[0], hook[1], hook[2])
+        if "sling" in by_ns:
+            _set(by_ns["sling"].points[0], hook[0], hook[1], hook[2])
+            _set(by_ns["sling"].points[1], load[0], load[1], load[2])
+        _set(by_ns["load"].pose.position, load[0], load[1], float(load[2]) - size)
+        return arr
+
+    def _build_markers(self, with_load: bool) -> tuple[MarkerArray, float]:
         c = self.sim.crane
-        tr = g["trolley"]
         lim = c.trolley.limits
         arr = MarkerArray()
 
         def marker(mid: int, ns: str, kind: int, scale, rgba) -> Marker:
             m = Marker()
-            m.header.stamp, m.header.frame_id = stamp, self.world_frame
+            m.header.frame_id = self.world_frame
             m.ns, m.id, m.type, m.action = ns, mid, kind, Marker.ADD
             m.pose.orientation.w = 1.0
             m.scale.x, m.scale.y, m.scale.z = scale
@@ -81,18 +145,22 @@ class StateMessages:
         size = max(0.05, 0.05 * c.rope.length)
         girder = marker(0, "girder", Marker.CUBE, (lim.position_max - lim.position_min, size / 2, size / 2),
                         (0.5, 0.5, 0.5, 1.0))
-        girder.pose.position = Point(x=(lim.position_max + lim.position_min) / 2, y=float(tr[1]), z=size / 2)
-        trolley = marker(1, "trolley", Marker.CUBE, (size * 2, size * 1.5, size), (0.9, 0.6, 0.1, 1.0))
-        trolley.pose.position = Point(x=float(tr[0]), y=float(tr[1]), z=0.0)
-        rope = marker(2, "rope", Marker.LINE_STRIP, (size / 10, 0.0, 0.0), (0.1, 0.1, 0.1, 1.0))
-        rope.points = [Point(x=float(tr[0]), y=float(tr[1]), z=0.0),
-                       Point(x=float(g["hook"][0]), y=float(g["hook"][1]), z=float(g["hook"][2]))]
-        hook = marker(3, "hook", Marker.SPHERE, (size, size, size), (0.8, 0.1, 0.1, 1.0))
-        hook.pose.position = rope.points[1]
-        load_pos = g.get("load", g["hook"])
-        if "load" in g:
+        girder.pose.position = Point(x=(lim.position_max + lim.position_min) / 2, y=0.0, z=size / 2)
+        marker(1, "trolley", Marker.CUBE, (size * 2, size * 1.5, size), (0.9, 0.6, 0.1, 1.0))
+        marker(2, "rope", Marker.LINE_STRIP, (size / 10, 0.0, 0.0), (0.1, 0.1, 0.1, 1.0)).points = [Point(), Point()]
+        marker(3, "hook", Marker.SPHERE, (size, size, size), (0.8, 0.1, 0.1, 1.0))
+        if with_load:
             sling = marker(5, "sling", Marker.LINE_STRIP, (size / 10, 0.0, 0.0), (0.1, 0.1, 0.1, 1.0))
-            sling.points = [rope.points[1], Point(x=float(load_pos[0]), y=float(load_pos[1]), z=float(load_pos[2]))]
-        load = marker(4, "load", Marker.CUBE, (size * 2, size * 2, size * 1.5), (0.1, 0.3, 0.8, 1.0))
-        load.pose.position = Point(x=float(load_pos[0]), y=float(load_pos[1]), z=float(load_pos[2]) - size)
-        return arr
+            sling.points = [Point(), Point()]
+        marker(4, "load", Marker.CUBE, (size * 2, size * 2, size * 1.5), (0.1, 0.3, 0.8, 1.0))
+        return arr, size
+
+
+def _set(point, x, y, z) -> None:
+    """Set a geometry_msgs/Point's coordinates (None: keep that one)."""
+    if x is not None:
+        point.x = float(x)
+    if y is not None:
+        point.y = float(y)
+    if z is not None:
+        point.z = float(z)

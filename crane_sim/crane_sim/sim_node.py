@@ -27,7 +27,8 @@ import math
 import sys
 import time
 
-from crane_description.ros_common import diagnostics, msg_ns, stamp_ns, to_stamp, wall_timer
+from crane_description.cdr import Codec
+from crane_description.ros_common import NS, diagnostics, stamp_ns, to_stamp, wall_timer
 from crane_description.ros_params import declare_parameters, run_node
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.event_handler import SubscriptionEventCallbacks
@@ -59,6 +60,7 @@ CMD_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, durabilit
 CMD_VOLATILE_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
+CMD_CDR = Codec(AxisCommand)
 _MODES = {AxisCommand.MODE_VELOCITY: "velocity", AxisCommand.MODE_ACCELERATION: "acceleration",
           AxisCommand.MODE_FORCE: "force"}
 
@@ -88,6 +90,7 @@ class SimNode(Node):
         self._stepped_for: int | None = None  #: lockstep: the state stamp (ns) whose answer was acted on
         self._waiting_since = time.monotonic()
         self._next_marker_t = 0.0
+        self._last_cmd_raw = b""
 
         self.joint_pub = self.create_publisher(JointState, "joint_states", STATE_QOS)
         self.imu_pub = self.create_publisher(Imu, "hook/imu", IMU_QOS)
@@ -98,8 +101,9 @@ class SimNode(Node):
         # warning about it would be noise (replaced by a debug line)
         quiet = SubscriptionEventCallbacks(incompatible_qos=lambda _e: self.get_logger().debug(
             "cmd: a volatile publisher, read by the volatile subscription"))
-        self.create_subscription(AxisCommand, "cmd", self._on_cmd, CMD_QOS, event_callbacks=quiet)
-        self.create_subscription(AxisCommand, "cmd", self._on_cmd, CMD_VOLATILE_QOS)
+        # taken raw and decoded by crane_description.cdr (no Python message objects: docs/performance.md)
+        self.create_subscription(AxisCommand, "cmd", self._on_cmd_raw, CMD_QOS, event_callbacks=quiet, raw=True)
+        self.create_subscription(AxisCommand, "cmd", self._on_cmd_raw, CMD_VOLATILE_QOS, raw=True)
         self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
         wall_timer(self, 1.0, self._publish_diagnostics)  # health is reported even when stepping waits
         self._wall_start, self._sim_start = time.monotonic(), 0.0
@@ -130,13 +134,19 @@ class SimNode(Node):
         self.get_logger().warning(f"cmd rejected ({self.rejected} so far): {why}; holding the last valid command",
                                   throttle_duration_sec=1.0)
 
-    def _on_cmd(self, msg: AxisCommand) -> None:
-        mode = _MODES.get(msg.mode)
+    def _on_cmd_raw(self, raw: bytes) -> None:
+        if raw == self._last_cmd_raw:
+            return  # the twin (the other reader's copy) of the command just handled
+        self._last_cmd_raw = raw
+        sec, nanosec, _frame, mode, trolley, bridge, hoist = CMD_CDR.decode(raw)
+        self._on_cmd(sec * NS + nanosec, mode, trolley, bridge, hoist)
+
+    def _on_cmd(self, stamp: int, mode_id: int, trolley: float, bridge: float, hoist: float) -> None:
+        mode = _MODES.get(mode_id)
         if mode is None:
-            self._reject(f"unknown mode {msg.mode} (valid: {', '.join(f'{k}={v}' for k, v in _MODES.items())})")
+            self._reject(f"unknown mode {mode_id} (valid: {', '.join(f'{k}={v}' for k, v in _MODES.items())})")
             return
         lockstep = self.mode == "lockstep"
-        stamp = msg_ns(msg.header.stamp)
         if lockstep and stamp != self._state_ns():
             if stamp != self._stepped_for and self.answered:  # (not the twin of the answer just acted on, nor
                 self.stale += 1                                # an old run's history before the first answer)
@@ -144,7 +154,7 @@ class SimNode(Node):
         if lockstep and (self.stopped or self._stepped_for == stamp):
             return  # a repeat of the answer already acted on
         try:
-            self.sim.command(mode, {"trolley": msg.trolley, "bridge": msg.bridge, "hoist": msg.hoist})
+            self.sim.command(mode, {"trolley": trolley, "bridge": bridge, "hoist": hoist})
         except ValueError as exc:
             self._reject(str(exc))
             return
@@ -247,7 +257,7 @@ class SimNode(Node):
         self._wall_start, self._sim_start = time.monotonic(), 0.0
         self._rate_mark = (self._wall_start, 0.0)
         self._cancel_pace_timer()
-        self._pace, self._stepped_for = None, None
+        self._pace, self._stepped_for, self._last_cmd_raw = None, None, b""
         self.stopped = False
         self._next_marker_t = 0.0
         self._publish_state(self.sim.take_imu())
@@ -295,15 +305,14 @@ class SimNode(Node):
         if not self.context.ok():
             return  # shutting down (SIGINT/SIGTERM): no publishing on a finished context
         t = self.sim.t
-        msgs = self.messages
-        stamp = to_stamp(t)
-        self.clock_pub.publish(Clock(clock=stamp))
+        msgs = self.messages  # serialized here (crane_description.cdr): no Python message objects
+        self.clock_pub.publish(msgs.clock_bytes(t))
         for sample in imu_samples:
-            self.imu_pub.publish(msgs.imu(sample, to_stamp(sample.stamp)))
-        self.joint_pub.publish(msgs.joints(stamp))
-        self.truth_pub.publish(msgs.truth(stamp))
+            self.imu_pub.publish(msgs.imu_bytes(sample))
+        self.joint_pub.publish(msgs.joints_bytes(t))
+        self.truth_pub.publish(msgs.truth_bytes(t))
         if self.publish_markers and t + 1e-9 >= self._next_marker_t:
-            self.marker_pub.publish(msgs.markers(stamp))
+            self.marker_pub.publish(msgs.markers(to_stamp(t)))
             self._next_marker_t = t + self.marker_period_s
 
 

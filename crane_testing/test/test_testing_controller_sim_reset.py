@@ -40,9 +40,14 @@ def test_a_sim_reset_restarts_estimator_and_controller_and_the_loop_steps_on(har
     res = ros.call(reset, ResetSim.Request(to_rest=True), timeout_s=30)
     assert res.success, res.message
     n_before, n_sway = len(truth), len(sway)
-    ros.spin_until(lambda: len(truth) > n_before and 1.3 < _t(truth[-1]) < 2.0, 60,
+
+    def restarted() -> list[float]:  # the states of the new timeline (from about 0: states of the old one that
+        after = [_t(m) for m in truth[n_before:]]  # were still on their way when the reset returned come first)
+        first = next((i for i, t in enumerate(after) if t < 0.1), None)
+        return [] if first is None else after[first:]
+    ros.spin_until(lambda: restarted() and 1.3 < restarted()[-1] < 2.0, 60,
                    "the loop past t = 1.3 s again after the reset")
-    new = [_t(m) for m in truth[n_before:]]
+    new = restarted()
     assert min(new) < 0.1  # the new timeline, from (about) 0
     steps = [b - a for a, b in zip(new, new[1:]) if a >= 0.0]
     assert max(steps) == pytest.approx(0.02, abs=1e-6)  # every step answered: no state skipped or repeated
