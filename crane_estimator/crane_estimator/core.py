@@ -22,7 +22,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from crane_description import Crane
 
-from .pendulum import PendulumConfig, PendulumEKF
+from . import pendulum_c
+from .pendulum import PendulumConfig, PendulumEKF, hook_covariance
 from .quaternion import QuaternionConfig, QuaternionEKF
 from .suspension import SuspensionTracker, TrackerConfig
 
@@ -184,18 +185,118 @@ class Estimator:
         else:
             e = self._quaternion_step(stamp, dt, accel, gyro, gv, av)
         if self._diverged(e):
-            self.counts["divergences"] += 1
-            self._reinitialise(t_meas, accel, gyro, gv, av)
-            self.good_since = stamp
-            ang, rate = self.pend.hook_state() if self.pend is not None else self.quat.sway()
-            cov = self.pend.hook_covariance() if self.pend is not None else self.quat.covariance()
-            e = Estimate(stamp, ang, rate, cov, e.rope_length, e.natural_frequency, False,
-                         "diverged: filter reset", None, None, e.nis)
+            e = self._reset_diverged(e, stamp, t_meas, accel, gyro, gv, av)
         if late:
             self.counts["stamp_late"] += 1
             return None
         self.last_out = stamp
         return e
+
+    def imu_batch(self, stamps, accels, gyros, frame_id: str | None = None) -> Estimate | None:
+        """The IMU samples of one step at once (stamps s, specific forces and rates as k × 3): the filter,
+        counters and statistics end exactly as after :meth:`imu` on each sample in turn, but only the last
+        emitted estimate is built and returned (None when no sample emitted one). Runs of ordinary samples go
+        to the compiled filter in one call each (:func:`crane_estimator.pendulum_c.steps`); a sample that takes
+        a special path (the first one, the first after a silence, a rejected or late one) and the quaternion or
+        numpy filters go through :meth:`imu` (the reference; crane_estimator/test/test_estimator_fastpath.py)."""
+        n = len(stamps)
+        p = self.pend
+        if not n or p is None or not p.compiled or (self.cfg.frame_id and frame_id is not None
+                                                     and frame_id != self.cfg.frame_id):
+            return self._imu_each(stamps, accels, gyros, frame_id)
+        S = [float(s) for s in stamps]
+        A, G = np.asarray(accels, dtype=float), np.asarray(gyros, dtype=float)
+        if A.shape != (n, 3) or G.shape != (n, 3) or not (np.isfinite(A).all() and np.isfinite(G).all()
+                                                          and all(map(math.isfinite, S))):
+            return self._imu_each(stamps, accels, gyros, frame_id)
+        Al, Gl = A.tolist(), G.tolist()
+        last, i = None, 0
+        while i < n:
+            s = S[i]
+            if (self.good_since is not None and not self.timed_out and self.last_stamp is not None
+                    and s > self.last_stamp and (self.last_out is None or s > self.last_out)):
+                i, e = self._pendulum_run(S, Al, Gl, i)
+            else:
+                e, i = self.imu(s, Al[i], Gl[i], frame_id), i + 1
+            if e is not None:
+                last = e
+        return last
+
+    def _imu_each(self, stamps, accels, gyros, frame_id) -> Estimate | None:
+        last = None
+        for s, a, g in zip(stamps, accels, gyros):
+            e = self.imu(s, a, g, frame_id)
+            if e is not None:
+                last = e
+        return last
+
+    def _pendulum_run(self, S: list, Al: list, Gl: list, i: int) -> tuple[int, Estimate]:
+        """Ordinary samples from ``i`` on (increasing stamps, after the last output, no joint reading falling
+        due after the first) in one compiled call, stopping after a divergence: (next index, last estimate)."""
+        cfg, p, tr = self.cfg, self.pend, self.tracker
+        lat, timeout = cfg.latency_s, cfg.imu_timeout_s
+        gv = self._noise(cfg.gyro_noise, None, cfg.pendulum.gyro_noise)
+        av = self._noise(cfg.accel_noise, None, cfg.pendulum.accel_noise)
+        self._apply_joints(S[i] - lat)
+        due = self._pending[0][0] if self._pending else math.inf
+        # the suspension acceleration is constant until the next reading (the tracker's constant-acceleration model)
+        a0, a1 = self._accel_floats(S[i] - lat)
+        hoist = tr.axes["hoist"].ready
+        rows, qps, keep, gaps = [], [], [], []
+        t_prev = self.t
+        for j in range(i, len(S)):
+            s = S[j]
+            t_meas = s - lat
+            if j > i:
+                if due <= t_meas + 1e-9 or not s > S[j - 1]:
+                    break  # a joint reading falls due (or a stamp repeats): the next run or imu() takes it
+                rope = tr.rope(t_meas) if hoist else None
+                if rope is not None and rope[0] > 0.05:
+                    p.rope_length, p.rope_rate = rope
+            dt = t_meas - t_prev
+            gaps.append(dt > timeout)
+            dt = min(dt, 1.0)
+            qp = 0
+            if dt > 0.0:
+                key = (round(dt * 1e9), p.rope_length)
+                Q = p._q_cache.get(key)
+                if Q is None:
+                    Q = p._process_noise(dt)
+                keep.append(Q)
+                qp = p._q_ptr[key]
+            qps.append(qp)
+            g, f = Gl[j], Al[j]
+            rows += (dt, a0, a1, g[1], g[0], f[0], f[1], gv, av, s - t_meas, p.rope_length, p.rope_rate)
+            t_prev = t_meas
+        m, bad, self.nis_sum, rejected, nis, ang, rate, cov = pendulum_c.steps(p, rows, qps, cfg.max_angle_rad,
+                                                                                 self.nis_sum)
+        k = i + m - 1
+        self.counts["processed"] += m
+        if any(gaps[:m]):
+            self.counts["gaps"] += sum(gaps[:m])
+        self.counts["rejected_outliers"] += rejected
+        p.rejected += rejected
+        p.last_nis = np.array(nis)
+        self.nis_n += m
+        self.last_stamp = self.last_out = S[k]
+        self.t = S[k] - lat
+        p.rope_length, p.rope_rate = rows[pendulum_c.BATCH_ROW * m - 2:pendulum_c.BATCH_ROW * m]
+        e = self._estimate(S[k], np.array(ang), np.array(rate), hook_covariance(*cov), p.effective_rope_length(),
+                           p.natural_frequency(), p.load_state(), nis[0] + nis[1],
+                           p.disturbance() if p.cfg.disturbance else None)
+        if bad:
+            e = self._reset_diverged(e, S[k], self.t, Al[k], Gl[k], gv, av)
+        return k + 1, e
+
+    def _reset_diverged(self, e: Estimate, stamp, t_meas, accel, gyro, gv, av) -> Estimate:
+        """After a step whose estimate ``e`` diverged: restart the filter from this sample, invalid estimate."""
+        self.counts["divergences"] += 1
+        self._reinitialise(t_meas, accel, gyro, gv, av)
+        self.good_since = stamp
+        ang, rate = self.pend.hook_state() if self.pend is not None else self.quat.sway()
+        cov = self.pend.hook_covariance() if self.pend is not None else self.quat.covariance()
+        return Estimate(stamp, ang, rate, cov, e.rope_length, e.natural_frequency, False,
+                        "diverged: filter reset", None, None, e.nis)
 
     def _diverged(self, e: Estimate) -> bool:
         ang, rate = e.sway.tolist(), e.rate.tolist()
@@ -217,9 +318,11 @@ class Estimator:
             self.quat.gyro = np.asarray(gyro, float)
 
     def _accel(self, t: float) -> np.ndarray:
-        if self.cfg.accel_source == "none":
-            return np.zeros(2)
-        return self.tracker.acceleration(t)
+        return np.array(self._accel_floats(t))
+
+    def _accel_floats(self, t: float) -> tuple[float, float]:
+        """(a_x, a_y) m/s², the suspension acceleration the filter is driven with at t."""
+        return (0.0, 0.0) if self.cfg.accel_source == "none" else self.tracker.acceleration_floats(t)
 
     def _pendulum_step(self, stamp, t_meas, dt, accel, gyro, gv, av) -> Estimate:
         p = self.pend

@@ -93,6 +93,12 @@ class PendulumConfig:
     gate_recovery: int = 3  #: after this many consecutive rejections of one measurement, accept it (model off)
 
 
+def hook_covariance(ax: float, bx: float, cx: float, ay: float, by: float, cy: float) -> np.ndarray:
+    """The 4x4 covariance of [sway_x, sway_y, sway_x_rate, sway_y_rate] from each plane's angle variance a,
+    rate variance b and angle–rate covariance c (the planes are independent)."""
+    return np.array([[ax, 0.0, cx, 0.0], [0.0, ay, 0.0, cy], [cx, 0.0, bx, 0.0], [0.0, cy, 0.0, by]])
+
+
 class PendulumEKF:
     """EKF over both sway planes. Call :meth:`predict` then :meth:`update` per IMU sample."""
 
@@ -467,8 +473,7 @@ class PendulumEKF:
         """4x4 covariance of [sway_x, sway_y, sway_x_rate, sway_y_rate] (planes independent)."""
         i, j = 0, (2 if self.cfg.double else 1)
         (ax, bx), (ay, by) = ((P[i][i], P[j][j]) for P in self.P.tolist())
-        cx, cy = self.P[0, i, j], self.P[1, i, j]
-        return np.array([[ax, 0.0, cx, 0.0], [0.0, ay, 0.0, cy], [cx, 0.0, bx, 0.0], [0.0, cy, 0.0, by]])
+        return hook_covariance(ax, bx, self.P[0, i, j], ay, by, self.P[1, i, j])
 
     def natural_frequency(self) -> float:
         """rad/s used by the model: sqrt(κ g / l) (mean κ of both planes) or the double pendulum's first mode."""

@@ -12,6 +12,7 @@ and cached in ``$CRANE_ESTIMATOR_CACHE`` (default ``~/.cache/crane_estimator``),
 """
 from __future__ import annotations
 
+import array
 import ctypes
 import functools
 
@@ -22,12 +23,16 @@ NX = 8  #: states per plane the kernel holds at most
 IO_DT, IO_A, IO_GZ, IO_FZ, IO_HAS_F, IO_RG, IO_RA, IO_AHEAD, IO_L, IO_RR = 0, 1, 3, 5, 7, 8, 9, 10, 11, 12
 IO_NIS, IO_REJ, IO_ANG, IO_RATE = 13, 15, 16, 18
 IO_SIZE = 20
+BATCH_ROW = 12  #: doubles per sample of :func:`pendulum_steps`' input rows (see its C comment)
+BATCH_OUT = 15
+_PTR = "Q" if ctypes.sizeof(ctypes.c_void_p) == 8 else "I"  #: array typecode of a pointer
 #: icfg: n, double, adaptive, disturbance, i_dist, i_bias, i_rate, gate_recovery; dcfg: g, h, m1, m2, l2, gate²
 _FLAGS = ("-O2", "-ffp-contract=off", "-shared", "-fPIC")
 
 SOURCE = r"""
 #include <math.h>
 #define NX 8
+#define BATCH_ROW 12
 typedef struct { int n, dbl, adaptive, dist, iu, ib, irate, gate_rec; } ICfg;
 typedef struct { double g, h, m1, m2, l2, gate2; } DCfg;
 
@@ -185,6 +190,50 @@ int pendulum_step(const int *icfg, const double *dcfg, double *x, double *P, con
     io[15] = rejected;
     return 0;
 }
+
+/* True when a sample's output fails Estimator._diverged: a non-finite hook angle/rate (io outputs) or hook
+   covariance entry (P[0][0], P[j][j], P[0][j] of each plane), or |angle| beyond max_angle. */
+static int diverged(const ICfg *c, const double *P, const double *io, double max_angle) {
+    int n = c->n, j = c->irate, p, k;
+    for (k = 16; k < 20; ++k) if (!isfinite(io[k])) return 1;
+    for (p = 0; p < 2; ++p) {
+        const double *Pp = P + p * n * n;
+        if (!isfinite(Pp[0]) || !isfinite(Pp[j * n + j]) || !isfinite(Pp[j]) || !isfinite(Pp[j * n])) return 1;
+    }
+    return fabs(io[16]) > max_angle || fabs(io[17]) > max_angle;
+}
+
+/* m IMU samples in turn (pendulum_step each): rows of BATCH_ROW doubles (dt, a_x, a_y, gyro per plane (2),
+   tangential specific force per plane (2), gyro var, accel var, ahead, l, l'), Q: one pointer per sample (NULL
+   when dt <= 0). Stops after the first sample whose output diverged. out: [0] NIS sum in/out (+= nis_x + nis_y
+   per sample, in order), [1] outliers rejected, [2..3] last NIS per plane, [4..7] last angle (2), rate (2),
+   [8] 1 when the last sample processed diverged, [9..14] per plane the hook angle variance, rate variance and
+   their covariance after it. Returns the number of samples processed (-1: bad config). */
+int pendulum_steps(const int *icfg, const double *dcfg, double *x, double *P, int *streak, int m,
+                   const double *rows, const double *const *Q, double max_angle, double *out) {
+    ICfg c = {icfg[0], icfg[1], icfg[2], icfg[3], icfg[4], icfg[5], icfg[6], icfg[7]};
+    double io[20], nis_sum = out[0];
+    int k, i, rejected = 0, bad = 0;
+    for (k = 0; k < m && !bad; ++k) {
+        const double *r = rows + BATCH_ROW * k;
+        for (i = 0; i < 7; ++i) io[i] = r[i];
+        io[7] = 1.0;
+        for (i = 7; i < BATCH_ROW; ++i) io[i + 1] = r[i];
+        if (pendulum_step(icfg, dcfg, x, P, r[0] > 0.0 ? Q[k] : 0, streak, io)) return -1;
+        rejected += (int)io[15];
+        nis_sum = nis_sum + (io[13] + io[14]);
+        bad = diverged(&c, P, io, max_angle);
+    }
+    out[0] = nis_sum; out[1] = rejected; out[2] = io[13]; out[3] = io[14];
+    for (i = 0; i < 4; ++i) out[4 + i] = io[16 + i];
+    out[8] = bad;
+    for (i = 0; i < 2; ++i) {  /* the hook covariance entries: P[0][0], P[j][j], P[0][j] per plane */
+        const double *Pp = P + i * c.n * c.n;
+        int j = c.irate;
+        out[9 + 3 * i] = Pp[0]; out[10 + 3 * i] = Pp[j * c.n + j]; out[11 + 3 * i] = Pp[j];
+    }
+    return k;
+}
 """
 
 
@@ -198,4 +247,29 @@ def library() -> ctypes.CDLL | None:
         return None
     lib.pendulum_step.restype = ctypes.c_int
     lib.pendulum_step.argtypes = [ctypes.c_void_p] * 7
+    lib.pendulum_steps.restype = ctypes.c_int
+    lib.pendulum_steps.argtypes = [ctypes.c_void_p] * 5 + [ctypes.c_int] + [ctypes.c_void_p] * 2 \
+        + [ctypes.c_double, ctypes.c_void_p]
     return lib
+
+
+
+def steps(ekf, rows: list, qptrs: list, max_angle: float, nis_sum: float) -> tuple:
+    """Run the samples ``rows`` (a flat list, BATCH_ROW floats per sample, see ``pendulum_steps``) through the
+    compiled :class:`PendulumEKF` ``ekf`` in one call, with one process-noise pointer per sample in ``qptrs``
+    (0 when dt <= 0; the Q arrays must stay alive). Returns (samples processed, the last one diverged, NIS sum
+    after them (from ``nis_sum``), outliers rejected, last NIS per plane, last angle (2), last rate (2), the
+    hook covariance entries (angle variance, rate variance, covariance) of plane x then y);
+    ``ekf.rejected`` is not touched."""
+    out = ekf.__dict__.get("_batch_out")
+    if out is None:
+        out = ekf._batch_out = (ctypes.c_double * BATCH_OUT)()
+        ekf._batch_out_ptr = ctypes.addressof(out)
+    r, q = array.array("d", rows), array.array(_PTR, qptrs)
+    out[0] = nis_sum
+    m = ekf._lib.pendulum_steps(*ekf._ptrs, ekf._streak_ptr, len(r) // BATCH_ROW, r.buffer_info()[0],
+                                q.buffer_info()[0], max_angle, ekf._batch_out_ptr)
+    if m < 0:
+        raise ValueError(f"the compiled pendulum step takes at most {NX} states per plane")
+    o = out[:]
+    return m, bool(o[8]), o[0], int(o[1]), (o[2], o[3]), o[4:6], o[6:8], o[9:15]

@@ -94,3 +94,99 @@ def test_compiled_step_equals_the_numpy_reference(crane_name, cfg, hoist):
 def test_unknown_backend_is_refused():
     with pytest.raises(ValueError, match="backend"):
         PendulumEKF(config_for_crane(load("hoang_lab")).pendulum, backend="fortran")
+
+
+def _faulty_stream(crane, hoist_rate: float):
+    """:func:`_swing` with what takes the special paths: a NaN sample, a repeated stamp, a 0.5 s silence, a
+    burst of absurd specific forces that makes the filter diverge."""
+    imu, joints = _swing(crane, hoist_rate=hoist_rate)
+    imu = [(t, list(f), list(g)) for t, f, g in imu]
+    imu[300][1][0] = math.nan
+    imu[501] = (imu[500][0], imu[501][1], imu[501][2])  # the stamp of the sample before: repeated
+    for k in range(900, 906):
+        imu[k][1][0] += 1e4
+    rate = crane.imu.rate
+    imu = [s for s in imu if not 6.0 <= s[0] < 6.5]  # silence
+    return imu, joints, rate
+
+
+def _grouped(crane, imu, joints, rate, batch: bool, size: int = 5):
+    """The stream in steps of ``size`` sample slots (joints up to the step's end first, a silence check at its
+    end): the last estimate of each step through :meth:`Estimator.imu_batch` or :meth:`Estimator.imu`."""
+    est = Estimator(config_for_crane(crane))
+    out, j, k = [], 0, 0
+    t_end = imu[-1][0]
+    step = 0
+    while k < len(imu):
+        t1 = (step + 1) * size / rate + 1e-9
+        group = []
+        while k < len(imu) and imu[k][0] <= t1:
+            group.append(imu[k])
+            k += 1
+        while j < len(joints) and joints[j][0] <= t1:
+            est.joints(*joints[j])
+            j += 1
+        frame = "other_frame" if step == 40 else crane.imu.frame_id
+        if batch:
+            e = est.imu_batch([s[0] for s in group], [s[1] for s in group], [s[2] for s in group], frame)
+        else:
+            e = None
+            for s in group:
+                e = est.imu(s[0], s[1], s[2], frame) or e
+        out.append((e, est.check_timeout(min(t1, t_end))))
+        step += 1
+    return out, est
+
+
+@pytest.mark.parametrize("crane_name, hoist", [("hoang_lab", 0.0), ("industrial_overhead_5t", 0.0),
+                                               ("yusop_lab", 0.05)], ids=["single", "double", "hoisting"])
+def test_batch_of_a_step_equals_the_samples_one_by_one(crane_name, hoist):
+    """Estimator.imu_batch (one compiled call per run of ordinary samples, one Estimate per step) against
+    Estimator.imu per sample: the same last estimate of every step, bit for bit, the same counters and filter."""
+    crane = load(crane_name)
+    if not PendulumEKF(config_for_crane(crane).pendulum).compiled:
+        pytest.skip("no C compiler: imu_batch is imu per sample")
+    imu, joints, rate = _faulty_stream(crane, hoist)
+    fast, ef = _grouped(crane, imu, joints, rate, batch=True)
+    ref, er = _grouped(crane, imu, joints, rate, batch=False)
+    assert len(fast) == len(ref)
+    for (a, ta), (b, tb) in zip(fast, ref):
+        for x, y in ((a, b), (ta, tb)):
+            assert (x is None) == (y is None)
+            if x is None:
+                continue
+            for f in x.__dataclass_fields__:
+                va, vb = getattr(x, f), getattr(y, f)
+                if isinstance(va, np.ndarray) or isinstance(vb, np.ndarray):
+                    assert np.array_equal(va, vb), f
+                else:
+                    assert va == vb, f
+    for k in ("non_finite", "stamp_repeated", "wrong_frame", "timeouts", "divergences", "rejected_outliers"):
+        assert er.counts[k] >= 1, k  # every special path was taken
+    assert ef.counts == er.counts
+    assert (ef.nis_sum, ef.nis_n) == (er.nis_sum, er.nis_n)
+    assert np.array_equal(ef.pend.x, er.pend.x) and np.array_equal(ef.pend.P, er.pend.P)
+
+
+def test_tracker_floats_equal_the_numpy_form(monkeypatch):
+    """The encoder tracker's float step against its numpy form, through readings at 50 Hz with a gap (restart)
+    and a reading back in time. The matrix products sum in another order (numpy's BLAS), and the filter
+    amplifies that rounding: its acceleration is a second difference of positions it trusts to 0.1 mm /√12, so
+    a 1e-16 difference in P shows as ~1e-11 there (measured 1.4e-11 m/s² of 0.84); the closed loops built on it
+    agree to ~1e-14 relative (crane_sweep/test/test_sweep_fastpath.py)."""
+    from crane_estimator.suspension import AxisTracker
+
+    rng = np.random.default_rng(3)
+    t = np.concatenate([np.arange(0, 4, 0.02), np.arange(5, 8, 0.02), [7.5], np.arange(8, 9, 0.013)])
+    pos = np.floor((0.2 * t**2 + 1e-3 * rng.standard_normal(t.size)) / 1e-4) * 1e-4
+    runs = {}
+    for floats in (True, False):
+        monkeypatch.setattr(AxisTracker, "floats", floats)
+        tr, states = AxisTracker(), []
+        for ti, pi in zip(t.tolist(), pos.tolist()):
+            tr.update(ti, pi)
+            states.append(np.concatenate([tr.x, tr.P.ravel(), tr.state_at(ti + 0.005)]))
+        runs[floats] = np.array(states)
+    a, b = runs[True], runs[False]
+    assert np.max(np.abs(a[:, 2])) > 0.3  # the acceleration is tracked (0.4 m/s²)
+    assert np.all(np.abs(a - b) <= 1e-9 * np.maximum(1.0, np.abs(b)))

@@ -449,60 +449,66 @@ class ScalarStepper:
         lib.advance_forced.restype = ctypes.c_int
         lib.advance_forced.argtypes = lib.advance.argtypes + [ctypes.c_void_p]
         self._gext = np.zeros(n)
+        self._gext_ptr = self._gext.ctypes.data
         lib.advance_sampled.restype = ctypes.c_int
         lib.advance_sampled.argtypes = [ip, ctypes.c_void_p, dp] + [ctypes.c_void_p] * 3 + [ip] \
             + [ctypes.c_void_p] * 5 + [ip] + [ctypes.c_void_p] * 6 + [dp, ctypes.c_void_p]
-        self._chunks, self._imu, self._r = np.zeros(8, dtype=np.intc), np.zeros((8, 6)), np.zeros(3)
+        self._r = np.zeros(3)
+        self._chunk_buffers(8)
         self._ptrs = [a.ctypes.data for a in (self._p, self.q, self.qd)], \
             [a.ctypes.data for a in (self.aidx, self.mode, self.u, self.tau, self.amax)], \
             [a.ctypes.data for a in (self._es, self.motor_state, self.motor_params, self.qdd, self.force)]
+
+    def _chunk_buffers(self, n: int) -> None:
+        """Room for ``n`` chunks; the buffers' addresses are taken once (numpy's ``.ctypes`` costs µs per use)."""
+        self._chunks, self._imu = np.zeros(n, dtype=np.intc), np.zeros((n, 6))
+        self._cptrs = (self._chunks.ctypes.data, self._r.ctypes.data, self._imu.ctypes.data)
+
+    def _set_inputs(self, q, qd, modes, values, taus, amax, motors) -> None:
+        self.q[:], self.qd[:] = q, qd
+        na = len(modes)
+        self.mode[:na] = [_MODES[m] for m in modes]
+        self.u[:na], self.tau[:na], self.amax[:na] = values, taus, amax
+        for i, drive in (motors or {}).items():
+            self.motor_params[i] = drive.c_parameters()
+            self.motor_state[i] = drive.c_state()
 
     def advance_sampled(self, q: np.ndarray, qd: np.ndarray, chunks: list[int], dt: float, modes: list[str],
                         values: list[float], taus: list[float], amax: list[float], motors: dict | None,
                         imu_offset, gravity: float):
         """:meth:`advance` over consecutive chunks of steps in one call, plus the ideal hook IMU (specific force,
         angular rate, hook frame) at each chunk's end: (q, qd, qdd, forces, imu (len(chunks), 6))."""
-        self.q[:], self.qd[:] = q, qd
-        for i, (m, v, t, a) in enumerate(zip(modes, values, taus, amax)):
-            self.mode[i], self.u[i], self.tau[i], self.amax[i] = _MODES[m], v, t, a
-        for i, drive in (motors or {}).items():
-            self.motor_params[i] = drive.c_parameters()
-            self.motor_state[i] = drive.c_state()
+        self._set_inputs(q, qd, modes, values, taus, amax, motors)
         nc = len(chunks)
         if self._chunks.size < nc:
-            self._chunks, self._imu = np.zeros(nc, dtype=np.intc), np.zeros((nc, 6))
+            self._chunk_buffers(nc)
         self._chunks[:nc] = chunks
         self._r[:] = imu_offset
         p0, p1, p2 = self._ptrs
-        r = self.lib.advance_sampled(nc, self._chunks.ctypes.data, float(dt), *p0, self._na, *p1, self._ne, *p2,
-                                     self._r.ctypes.data, float(gravity), self._imu.ctypes.data)
+        chunks_ptr, r_ptr, imu_ptr = self._cptrs
+        r = self.lib.advance_sampled(nc, chunks_ptr, float(dt), *p0, self._na, *p1, self._ne, *p2, r_ptr,
+                                     float(gravity), imu_ptr)
         if r:
             raise FloatingPointError(f"singular mass matrix in the compiled {self.cm.spec.name} model")
         for i, drive in (motors or {}).items():
             drive.set_c_state(self.motor_state[i])
-        return self.q.copy(), self.qd.copy(), self.qdd.copy(), {a: float(self.force[i]) for i, a in
-                                                                 enumerate(self.axes)}, self._imu[:nc].copy()
+        return self.q.copy(), self.qd.copy(), self.qdd.copy(), dict(zip(self.axes, self.force.tolist())), \
+            self._imu[:nc].copy()
 
     def advance(self, q: np.ndarray, qd: np.ndarray, steps: int, dt: float, modes: list[str], values: list[float],
                 taus: list[float], amax: list[float], motors: dict | None = None, generalized=None):
         """``motors``: axis index -> InductionMotorDrive for "motor" mode axes (state copied in and back);
         ``generalized``: extra generalized forces (n,) held over the steps (None: none)."""
-        self.q[:], self.qd[:] = q, qd
-        for i, (m, v, t, a) in enumerate(zip(modes, values, taus, amax)):
-            self.mode[i], self.u[i], self.tau[i], self.amax[i] = _MODES[m], v, t, a
-        for i, drive in (motors or {}).items():
-            self.motor_params[i] = drive.c_parameters()
-            self.motor_state[i] = drive.c_state()
+        self._set_inputs(q, qd, modes, values, taus, amax, motors)
         p0, p1, p2 = self._ptrs
         if generalized is None:
             r = self.lib.advance(int(steps), float(dt), *p0, self._na, *p1, self._ne, *p2)
         else:
             self._gext[:] = generalized
             r = self.lib.advance_forced(int(steps), float(dt), *p0, self._na, *p1, self._ne, *p2,
-                                        self._gext.ctypes.data)
+                                        self._gext_ptr)
         if r:
             raise FloatingPointError(f"singular mass matrix in the compiled {self.cm.spec.name} model")
         for i, drive in (motors or {}).items():
             drive.set_c_state(self.motor_state[i])
-        return self.q.copy(), self.qd.copy(), self.qdd.copy(), {a: float(self.force[i]) for i, a in
-                                                                 enumerate(self.axes)}
+        return self.q.copy(), self.qd.copy(), self.qdd.copy(), dict(zip(self.axes, self.force.tolist()))

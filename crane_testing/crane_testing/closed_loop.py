@@ -52,7 +52,7 @@ def run(sim, controller: Controller, duration: float, reference: Reference | Non
     entry raises RuntimeError with the controller's reason."""
     dt = sim.config.control_period
     n = int(round(duration / dt))
-    rec = np.zeros((n, 8))
+    rec = []
     geo = np.zeros((n, 3)) if operator is not None else None
     if reference is not None:
         controller.start(reference, sim.t)
@@ -73,14 +73,15 @@ def run(sim, controller: Controller, duration: float, reference: Reference | Non
         if on_step:
             on_step(sim, controller, out)
         s = sim.truth()
-        rec[k] = (sim.t, s["trolley"], s.get("bridge", 0.0), s["sway_x"], s.get("sway_y", 0.0),
-                  out.values.get("trolley", 0.0), out.values.get("bridge", 0.0), out.state + 10 * out.saturated)
+        rec.append((sim.t, s["trolley"], s.get("bridge", 0.0), s["sway_x"], s.get("sway_y", 0.0),
+                    out.values.get("trolley", 0.0), out.values.get("bridge", 0.0), out.state + 10 * out.saturated))
         if geo is not None:
             g = sim.geometry()
             g = g.get("load", g["hook"])  # a single pendulum: the payload is the hook point
             geo[k] = (g[0], g[1], s.get("rope_length", hoist.position if hoist is not None else 0.0))
         sim.command(out.mode, out.values)
         imu = sim.step().imu
+    rec = np.array(rec, dtype=float).reshape(n, 8)
     st = rec[:, 7]
     extra = {} if geo is None else {"load_x": geo[:, 0], "load_y": geo[:, 1], "rope": geo[:, 2]}
     return Trace(rec[:, 0], rec[:, 1], rec[:, 2], rec[:, 3], rec[:, 4], rec[:, 5], rec[:, 6], st % 10, st >= 10,

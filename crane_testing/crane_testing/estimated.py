@@ -11,6 +11,10 @@ class EstimatorSway:
     EKF's external force per unit load mass (``external_accel``, 0 without the disturbance state), as
     estimator_node's SwayEstimate does."""
 
+    #: the step's samples through :meth:`Estimator.imu_batch` (one compiled call); False: :meth:`Estimator.imu`
+    #: per sample, the reference it is tested against (crane_sweep/test/test_sweep_fastpath.py)
+    batch = True
+
     def __init__(self, crane, method: str = "pendulum") -> None:
         import dataclasses
 
@@ -27,13 +31,18 @@ class EstimatorSway:
 
     def __call__(self, sim, imu, joints) -> dict[str, Sway]:
         self.est.joints(sim.t, list(joints), [j.position for j in joints.values()])
-        for s in imu:
-            e = self.est.imu(s.stamp, s.accel, s.gyro, self.frame)
+        if self.batch:
+            e = self.est.imu_batch(*zip(*((s.stamp, s.accel, s.gyro) for s in imu)), self.frame) if imu else None
             if e is not None:
                 self.last = e
+        else:
+            for s in imu:
+                e = self.est.imu(s.stamp, s.accel, s.gyro, self.frame)
+                if e is not None:
+                    self.last = e
         e = self.last
         if e is None:
             return {"x": Sway(), "y": Sway()}
-        u = e.disturbance if e.disturbance is not None else (0.0, 0.0)  # the EKF's external force per unit mass
-        return {"x": Sway(float(e.sway[0]), float(e.rate[0]), float(u[0])),
-                "y": Sway(float(e.sway[1]), float(e.rate[1]), float(u[1]))}
+        ux, uy = (0.0, 0.0) if e.disturbance is None else e.disturbance.tolist()  # external force per unit mass
+        (sx, sy), (rx, ry) = e.sway.tolist(), e.rate.tolist()
+        return {"x": Sway(sx, rx, float(ux)), "y": Sway(sy, ry, float(uy))}
