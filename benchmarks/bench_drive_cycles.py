@@ -27,7 +27,8 @@ from diagnostic_msgs.msg import DiagnosticArray
 from std_srvs.srv import Trigger
 
 from crane_msgs.action import ExecuteMove
-from crane_msgs.msg import CraneState, SwayEstimate
+from crane_msgs.msg import AxisCommand, CraneState, SwayEstimate
+from sensor_msgs.msg import JointState
 
 BRIDGE, PLANT = "crane_drive: drive_bridge", "crane_drive_sim: vfd_sim"
 
@@ -39,16 +40,36 @@ def first_mode(crane_name: str) -> float:
     return pendulum_frequency(c.rope.length, c.gravity)
 
 
+def _s(stamp) -> float:
+    return stamp.sec + 1e-9 * stamp.nanosec
+
+
+def _log_topics(probe, log: dict[str, list]) -> None:
+    """Rows of (stamp, arrival wall time, values...) of what the law sees: the estimate, the joints, the command."""
+    sub = probe.node.create_subscription
+    sub(SwayEstimate, "/crane/sway", lambda m: log["sway"].append(
+        (_s(m.header.stamp), time.time(), m.sway_x, m.sway_x_rate, float(m.valid), m.external_accel_x)), 1000)
+
+    def on_joints(m) -> None:
+        i = list(m.name).index("trolley")
+        log["joints"].append((_s(m.header.stamp), time.time(), m.position[i], m.velocity[i]))
+    sub(JointState, "/crane/joint_states", on_joints, 1000)
+    sub(AxisCommand, "/crane/cmd", lambda m: log["cmd"].append((_s(m.header.stamp), time.time(), m.trolley)), 1000)
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--minutes", type=float, default=10.0, help="length of the campaign (default 10, at most 60)")
     ap.add_argument("--crane", default="industrial_overhead_5t")
     ap.add_argument("--law", default="lqr", help="controller_node control_law (default lqr)")
     ap.add_argument("--command-latency", type=float, default=None,
-                    help="controller_node command_latency [s] (the dead time lqr is designed for; default: the node's)")
+                    help="controller_node command_latency [s] (the dead time lqr is designed for; default: bridge_stack's loop_dead_time)")
     ap.add_argument("--a", type=float, default=2.0, help="first goal, trolley [m]")
     ap.add_argument("--b", type=float, default=4.0, help="second goal, trolley [m]")
     ap.add_argument("--tolerance", type=float, default=0.005, help="position tolerance of each goal [m]")
+    ap.add_argument("--log", type=Path, default=None,
+                    help="write what the law saw next to the truth (.npz: truth, sway, joint_states, cmd, each row "
+                         "stamp + arrival wall time + values) for offline analysis")
     a = ap.parse_args()
     if not 0 < a.minutes <= 60:
         ap.error("--minutes must be in (0, 60]")
@@ -75,6 +96,9 @@ def main() -> int:
                     diag[st.name] = {kv.key: kv.value for kv in st.values}
         probe.node.create_subscription(DiagnosticArray, "/diagnostics", on_diag, 50)
         sway = probe.collect(SwayEstimate, "/crane/sway", 100)
+        log: dict[str, list] = {"truth": [], "sway": [], "joints": [], "cmd": []}
+        if a.log is not None:
+            _log_topics(probe, log)
         client = probe.execute_move_client(h, timeout_s=120)
         probe.spin_until(lambda: truth and sway and sway[-1].valid and BRIDGE in diag, 90, "the stack up")
         period = 2 * math.pi / first_mode(a.crane)
@@ -93,8 +117,14 @@ def main() -> int:
             res = fut.result().get_result_async()
             probe.spin_until(res.done, 180, "the move result")
             t_end = time.time()
-            probe.spin_until(lambda: truth[-1][0] > t_end + 3 * period, 60, "3 periods after the move")
-            after = [m for t, m in truth if t_end < t <= t_end + 3 * period]
+            # judged on the truth's stamps (the plant's time on the wall clock), not on arrival: a starved probe
+            # receives a backlog, and arrival windows then held states of the move itself
+            probe.spin_until(lambda: _s(truth[-1][1].header.stamp) > t_end + 3 * period, 60,
+                             "3 periods after the move")
+            after = [m for _, m in truth if t_end < _s(m.header.stamp) <= t_end + 3 * period]
+            if a.log is not None:
+                log["truth"] += [(_s(m.header.stamp), t, m.trolley, m.trolley_velocity, m.sway_x, m.sway_x_rate)
+                                 for t, m in truth[:-10]]
             del truth[:-10]
             r = res.result().result
             row = {"goal": goal, "success": r.success, "message": r.message[:26],
@@ -111,6 +141,11 @@ def main() -> int:
             if row["trips"]:  # counted; reset so that the campaign goes on
                 probe.call(probe.wait_for_service(Trigger, "/crane/drive/reset_fault", 10), Trigger.Request())
             goal = a.b if goal == a.a else a.a
+        if a.log is not None:
+            import numpy as np
+
+            np.savez(a.log, **{k: np.array(v, float) for k, v in log.items()})
+            print(f"log: {a.log}")
         cycles = int(diag[BRIDGE].get("cycles", 0))
         missed = int(diag[BRIDGE].get("missed_cycles", 0)) - base_missed
         trips = int(diag[BRIDGE].get("trips", 0)) - base_trips

@@ -20,6 +20,9 @@
   <test_depend>sensor_msgs</test_depend>
   <test_depend>lifecycle_msgs</test_depend>
   <test_depend>std_srvs</test_depend>
+  <test_depend>crane_controller</test_depend>
+  <test_depend>crane_estimator</test_depend>
+  <test_depend>crane_planner</test_depend>
   <export>
     <build_type>ament_python</build_type>
   </export>

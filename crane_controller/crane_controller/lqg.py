@@ -90,6 +90,22 @@ def axis_plant(crane, axis: str, rope_length: float, command: str) -> AxisPlant:
     return AxisPlant(A, B, C, na, inp)
 
 
+def load_force_response(crane, rope_length: float) -> np.ndarray:
+    """Angular accelerations (rad/s² per m/s²) of a horizontal force on the load, per unit load mass: the
+    direction the Kalman filter's unknown load acceleration acts in. Single pendulum: 1/l. Double pendulum (rope
+    angle θ1, sling angle θ2, both absolute; :func:`crane_controller.linear_models.double_pendulum_matrices`):
+    the force's generalised forces are m2 a (l1, l2), so θ̈ = M⁻¹ m2 (l1, l2) a = (0, 1/l2) a — it turns the
+    sling first. (Spreading it as 1/l over both angles, as on a single pendulum, put 80x less noise on the
+    second mode than on the first: the filter then trusted its own mode-2 prediction for minutes, pole
+    ζ = 0.0008 at 6.45 rad/s on industrial_overhead_5t, and a mode-2 error from any timing mismatch
+    accumulated move after move while the feedback drove it — issue 18's divergence through the bridge.)"""
+    if crane.hook is None:
+        return np.array([1.0 / rope_length])
+    M, _, _ = linear_models.double_pendulum_matrices(crane.hook.mass, crane.payload.mass, rope_length,
+                                                     crane.hook.sling_length, crane.gravity)
+    return np.linalg.solve(M, crane.payload.mass * np.array([rope_length, crane.hook.sling_length]))
+
+
 def _zoh(A: np.ndarray, B: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
     """(e^{At}, ∫₀^t e^{As} ds B) by one matrix exponential."""
     n, m = A.shape[0], B.shape[1]
@@ -186,9 +202,9 @@ def design(crane, axis: str, rope_length: float, command: str, dt: float, latenc
     R = np.array([[1 / u_scale**2]])
     P = solve_discrete_are(Phi, Gam, Q, R)
     K = np.linalg.solve(R + Gam.T @ P @ Gam, Gam.T @ P @ Phi)
-    # process noise: an unknown acceleration of the load (on the angle rates, −a/l per angle) and a drive error
+    # process noise: an unknown acceleration of the load (a force on it per unit load mass) and a drive error
     g_load = np.zeros(N)
-    g_load[2 + na:n] = 1.0 / rope_length
+    g_load[2 + na:n] = load_force_response(crane, rope_length)
     Qw = (np.outer(g_load, g_load) * (weights.load_acceleration * dt) ** 2
           + Gam @ Gam.T * (weights.drive_error_fraction * u_scale / weights.input_fraction) ** 2
           + np.eye(N) * 1e-12)

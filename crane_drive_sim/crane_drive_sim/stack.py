@@ -84,12 +84,27 @@ def plant_processes(crane: str, port: int = 5020, cycle_period_s: float = 0.04,
     ]
 
 
+#: s, the PLC's plant step (vfd_sim steps its plant every 10 ms; a real PLC scan is of that order)
+PLC_SCAN_S = 0.01
+
+
+def loop_dead_time(control_period: float = 0.02, cycle_period_s: float = 0.04) -> float:
+    """s from the stamp of a state to the drive acting on the command that answers it, worst case: the state
+    waits up to one controller tick (realtime: the newest state at each tick), the command up to one bridge cycle
+    before it is written, and the PLC applies it at its next plant step. This is the ``command_latency`` a
+    discrete law (lqr) must be designed for through the bridge; on sim_node (lockstep) it is 0. Measured on
+    industrial_overhead_5t (bench_drive_cycles --log, load 5): 60 ms from cmd stamp to speed beyond the drive's
+    lag. Designed for 0 s, the lqr goes unstable beyond 60 ms of dead time (a pole at 23 rad/s); designed for
+    0.04-0.14 s it stays stable for 0-0.22 s of actual dead time (linear closed loop, issue 18)."""
+    return round(control_period + cycle_period_s + PLC_SCAN_S, 6)
+
+
 def bridge_stack(crane: str, port: int = 5020, control_period: float = 0.02, cycle_period_s: float = 0.04,
                  plant_params: Mapping[str, Any] | None = None, controller_params: Mapping[str, Any] | None = None,
                  estimator_params: Mapping[str, Any] | None = None,
                  bridge_params: Mapping[str, Any] | None = None) -> list[Process]:
     """Start order: the plant (its server must listen before the bridge's first configure — the bridge retries
-    anyway), the bridge, then estimator, planner, controller."""
+    anyway), the bridge, then estimator, planner, controller (its ``command_latency``: :func:`loop_dead_time`)."""
     return [
         *plant_processes(crane, port, cycle_period_s, plant_params, bridge_params),
         Process("crane_estimator", "estimator_node", {"crane": crane, "mode": "realtime",
@@ -97,5 +112,7 @@ def bridge_stack(crane: str, port: int = 5020, control_period: float = 0.02, cyc
         Process("crane_planner", "planner_node", {"crane": crane}),
         Process("crane_controller", "controller_node", {"crane": crane, "mode": "realtime",
                                                         "control_period": control_period,
+                                                        "command_latency": loop_dead_time(control_period,
+                                                                                          cycle_period_s),
                                                         **dict(controller_params or {})}),
     ]
