@@ -170,3 +170,29 @@ def test_a_port_in_use_is_refused_and_a_killed_servers_port_is_free_again():
     again.start()
     again.stop()
     core.cleanup()
+
+
+def test_a_planned_speed_profile_through_the_bridge_moves_the_planned_distance(rig):
+    """No distance goes missing between the command and the encoder (issue 18): a 1 m ZVD plan's speeds, written
+    every 40 ms through the ±20000 = rated scaling, the drive's lag and ramp, move the trolley what they
+    integrate to — within the speed reference's rounding over the move (≤ 0.5 count of 25 µm/s for 7 s: 0.09 mm)
+    — and the encoder reads it within one 0.1 mm count. Measured (2 m): 2.00001 m."""
+    import numpy as np
+    from crane_description import load
+    from crane_planner.api import plan
+    from crane_planner.request import PlanRequest
+
+    sim, plc, core, _, _ = rig
+    assert core.configure(0.0)[0] and core.activate(0.0)[0]
+    x0 = sim.truth()["trolley"]
+    p = plan(PlanRequest.move(1.0, start=x0, method="zvd"), load(CRANE))
+    tr = p.axes["trolley"]
+    t, res = 0.0, None
+    while t < p.duration + 1.0:
+        v = float(np.interp(t, tr.t, tr.velocity)) if t < p.duration else 0.0
+        res = cycle(core, plc, t, {"trolley": v, "bridge": 0.0})
+        t += 0.04
+    moved = sim.truth()["trolley"] - x0
+    commanded = sum(float(np.interp(k * 0.04, tr.t, tr.velocity)) * 0.04 for k in range(int(p.duration / 0.04) + 1))
+    assert moved == pytest.approx(commanded, abs=1e-4) and commanded == pytest.approx(1.0, abs=1e-3)
+    assert res.axes["trolley"].position - x0 == pytest.approx(moved, abs=1.5e-4)
