@@ -164,6 +164,7 @@ class EstimatorNode(Node):
     def _apply(self, ready) -> None:
         self.est.counts["released_without_joints"] += ready.without_joints
         self.est.counts["steps_without_samples"] += ready.steps_without_samples
+        self.est.counts["stale_timeline"] += ready.stale_timeline
         for kind, item in ready.events:  # a step after its own samples and before later ones
             if kind == "sample":
                 self._process(item)
@@ -238,7 +239,8 @@ class EstimatorNode(Node):
                   ("processed", c["processed"]), ("published", self.published), ("rejected_samples", rejected),
                   ("rejected_outliers", c["rejected_outliers"]), ("timeouts", c["timeouts"]),
                   ("divergences", c["divergences"]), ("released_without_joints", c["released_without_joints"]),
-                  ("steps_without_samples", c["steps_without_samples"]), ("restarts", c["restarts"])]
+                  ("steps_without_samples", c["steps_without_samples"]), ("restarts", c["restarts"]),
+                  ("stale_timeline", c["stale_timeline"])]
         values += [(k, c[k]) for k in REJECT_KEYS + ("missing_covariance", "joints_non_finite", "joints_malformed")]
         self.diag_pub.publish(diagnostics(self, "crane_estimator: estimator_node", self.crane_name, level,
                                           message, values))

@@ -15,6 +15,11 @@ The time protocol is described once, in docs/architecture.md ("Time"). The estim
   step whose samples never come (an IMU dropout) that is known only by waiting: the step is answered after
   ``step_wait_s`` of wall time without them, and while the IMU stays silent the next steps are answered at once
   (a dropout costs one wait, not one per step) until a sample comes again. Steps are answered in order.
+- **Reset.** joint_states going back in time is a reset (the node restarts the filter and calls :meth:`reset`).
+  The IMU is another topic, so samples of the old timeline can still arrive after the new timeline's first
+  joint_states. Such a sample is stamped ahead of the new joints by more than the IMU can lead them (two
+  joint periods) yet not past where the old timeline ended (plus that lead): it is dropped (``stale_timeline``); held, it would
+  block the new timeline's samples behind it until the new joints caught up with the old stamps.
 """
 from __future__ import annotations
 
@@ -34,6 +39,7 @@ class Released:
     events: list[tuple[str, Any]] = field(default_factory=list)
     without_joints: int = 0  #: of the samples, how many were released without their joint readings
     steps_without_samples: int = 0  #: of the steps, how many were answered after step_wait_s
+    stale_timeline: int = 0  #: samples dropped as the old timeline's, after a reset
 
     @property
     def samples(self) -> list[Any]:
@@ -59,9 +65,13 @@ class StepSync:
         self.newest_rx: float | None = None  #: newest IMU stamp received
         self._answered = -math.inf
         self.silent = False  #: a step was answered without its samples and none has come since
+        self.joint_period_s: float | None = None  #: smallest step between joint readings, learned
+        self._fence: float | None = None  #: after a reset: the newest stamp of the old timeline
 
     def reset(self) -> None:
-        """Time went back (a sim reset): forget everything held."""
+        """Time went back (a sim reset): forget everything held; drop the old timeline's late samples."""
+        old = [s for s in (self.joint_stamp, self.newest_rx) if s is not None]
+        self._fence = max(old) + self._lead() if old else None
         self._held.clear()
         self._steps.clear()
         self.joint_stamp = self.newest_rx = None
@@ -70,6 +80,8 @@ class StepSync:
 
     # ---- inputs ------------------------------------------------------------------------------------------
     def imu(self, stamp: float, payload: Any, now: float) -> Released:
+        if self._fence is not None and self._from_old_timeline(stamp):
+            return Released(stale_timeline=1)
         if self.newest_rx is not None and stamp > self.newest_rx + EPS:
             self.period_s = min(self.period_s, stamp - self.newest_rx)  # the IMU's period, learned
         self.newest_rx = stamp if self.newest_rx is None else max(self.newest_rx, stamp)
@@ -77,7 +89,22 @@ class StepSync:
         self._held.append((stamp, payload))
         return self.poll(now)
 
+    def _from_old_timeline(self, stamp: float) -> bool:
+        if self.joint_stamp is not None and self.joint_stamp > self._fence + EPS:
+            self._fence = None  # the new timeline has passed the old one: nothing left to tell apart
+            return False
+        ahead = stamp - (self.joint_stamp if self.joint_stamp is not None else 0.0)
+        return ahead > self._lead() + EPS and stamp <= self._fence + EPS
+
+    def _lead(self) -> float:
+        """How far the IMU's stamps may lead the newest joint reading: two joint steps (its samples of step k
+        come before joint_states k)."""
+        return 2.0 * max(self.joint_period_s, self.period_s) if self.joint_period_s is not None else self.hold_limit_s
+
     def joints(self, stamp: float, now: float) -> Released:
+        if self.joint_stamp is not None and stamp > self.joint_stamp + EPS:
+            step = stamp - self.joint_stamp
+            self.joint_period_s = step if self.joint_period_s is None else min(self.joint_period_s, step)
         self.joint_stamp = stamp if self.joint_stamp is None else max(self.joint_stamp, stamp)
         if stamp > self._answered + EPS and all(abs(stamp - s) > EPS for s, _ in self._steps):
             self._steps.append((stamp, now))

@@ -112,3 +112,54 @@ def test_realtime_answers_each_step_at_once_with_the_samples_in_so_far():
     s.imu(P, 1, now=0.0)
     r = s.joints(0.037, now=0.0)  # the IMU lags the joint read (a PLC's FIFO): no wait in realtime
     assert r.events == [("sample", 1), ("step", 0.037)] and r.steps_without_samples == 0
+
+
+def _run_timeline(s: StepSync, t_end: float, now: float) -> list:
+    """Lockstep order: each step's samples, then its joint_states; returns every released sample."""
+    out = []
+    steps = round(t_end / DT)
+    for k in range(steps + 1):
+        t = k * DT
+        for j in range(1, 5):
+            if k:
+                out += s.imu(t - DT + j * P, ("imu", t - DT + j * P), now=now).samples
+        out += s.joints(t, now=now).samples
+    return out
+
+
+def test_after_a_reset_the_old_timelines_late_samples_are_dropped_and_the_new_ones_flow():
+    """A sim reset at t = 1.6 s: the last old IMU samples (other topic) arrive after the new timeline's first
+    joint_states. Held, they blocked every new sample until the new joints passed 1.6 s (the estimator stayed
+    'converging' for 1.6 s; CI saw it); dropped, the new samples are processed in their own step."""
+    s = make()
+    _run_timeline(s, 1.58, now=0.0)
+    s.reset()  # the node saw joint_states t = 0 after t = 1.58
+    r = s.joints(0.0, now=1.0)
+    late = [s.imu(1.58 + j * P, ("old", j), now=1.0) for j in range(1, 5)]
+    assert sum(x.stale_timeline for x in late) == 4 and not any(x.samples for x in late)
+    new = []
+    for j in range(1, 5):
+        new += s.imu(j * P, ("imu", j * P), now=1.0).samples
+    r = s.joints(DT, now=1.0)
+    new += r.samples
+    assert new == [("imu", j * P) for j in range(1, 5)] and r.steps == [DT]
+    assert r.steps_without_samples == 0
+    # the new timeline runs on past the old one's end, every sample released in its step, none dropped
+    more = []
+    for k in range(2, 100):
+        t = k * DT
+        rs = [s.imu(t - DT + j * P, ("imu", t - DT + j * P), now=1.0) for j in range(1, 5)]
+        assert not any(x.stale_timeline for x in rs)
+        more += [p for x in rs for p in x.samples] + s.joints(t, now=1.0).samples
+    assert len(more) == 98 * 4
+
+
+def test_a_reset_keeps_new_samples_that_lead_the_joints_by_a_step():
+    """The new timeline's samples of step k come before its joint_states (they lead by up to one step): kept."""
+    s = make()
+    _run_timeline(s, 0.3, now=0.0)
+    s.reset()
+    s.joints(0.0, now=1.0)
+    rs = [s.imu(j * P, j, now=1.0) for j in range(1, 5)]
+    assert not any(x.stale_timeline for x in rs)
+    assert [p for x in rs for p in x.samples] + s.joints(DT, now=1.0).samples == [1, 2, 3, 4]
