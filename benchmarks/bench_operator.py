@@ -113,6 +113,7 @@ def release_figures(ctl, tr, period: float) -> list[dict]:
         settled = tr.window(r["t_stop"] + period, r["t_stop"] + 3 * period)
         out.append({"t": r["t"], "speed": abs(r["speed"]), "steady": r["steady"],
                     "residual": float(np.abs(tr.sway_x[w]).max()),
+                    "t_peak": float(tr.t[w][np.argmax(np.abs(tr.sway_x[w]))]), "t_stop": r["t_stop"],
                     "at_rest": float(np.abs(tr.load_x[settled] - stop_point).max()),
                     "overtravel": r["overtravel"], "trolley_vs_ref": abs(stop_point - r["stop"])})
     return out
@@ -143,6 +144,7 @@ def main() -> None:
     ap.add_argument("--feedback-shapers", nargs="+", default=list(FEEDBACK_SHAPERS), help="shapers run with feedback")
     ap.add_argument("--condition-sessions", type=int, default=10, help="sessions for rope+20%% and gust")
     ap.add_argument("--conditions", nargs="+", default=["nominal", "rope+20%", "gust"])
+    ap.add_argument("--per-release", action="store_true", help="print each release's figures and missed bounds")
     args = ap.parse_args()
     t_wall = time.time()
     print(f"bench_operator: {args.sessions} sessions per crane, seed {args.seed}, feedback = {FEEDBACK_LAW} + "
@@ -185,6 +187,8 @@ def main() -> None:
                     figs += f
                     for a, b in zip(f, base[i]):
                         ratios.append(a["residual"] / max(b["residual"], 1e-9))
+                        if args.per_release and shaper != "none":
+                            _print_release(name, cond, shaper, fb, i, a, b)
                 if not figs:
                     continue
                 res = np.degrees([f["residual"] for f in figs])
@@ -199,6 +203,17 @@ def main() -> None:
                       f"{np.median(rest):11.1f} {np.median(otv):7.2f} {ot.max():8.3f} "
                       f"{(np.mean(lags) if lags else 0.0):6.2f} {100 * ok:6.0f}%", flush=True)
     print(f"\nwall time {time.time() - t_wall:.0f} s")
+
+
+def _print_release(name, cond, shaper, fb, session, f, base) -> None:
+    """One release's figures and the bounds it misses (residual ≤ 0.3° and ≤ 10 % of the unshaped; at rest within
+    ±10 mm from one period after the stop)."""
+    res, ratio, rest = math.degrees(f["residual"]), f["residual"] / max(base["residual"], 1e-9), 1e3 * f["at_rest"]
+    miss = [m for m, bad in (("res>0.3°", res > 0.3), ("res>10%", ratio > 0.1), ("rest>10mm", rest > 10.0)) if bad]
+    print(f"  {name} {cond} {shaper} fb={'on' if fb else 'off'} session {session} release t={f['t']:.1f} s: "
+          f"residual {res:.3f}° (unshaped {math.degrees(base['residual']):.3f}°, {100 * ratio:.1f} %), "
+          f"at rest {rest:.1f} mm, peak at {f['t_peak']:.1f} s; {'misses ' + ', '.join(miss) if miss else 'in bounds'}",
+          flush=True)
 
 
 def _gust(crane, rows, period: float) -> tuple:
