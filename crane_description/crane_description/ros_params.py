@@ -203,8 +203,8 @@ def run_node(table: ParamTable, factory: Callable[[], Any], argv: list[str] | No
     """The ``main`` of a node: strict arguments, construction errors as exit 2, spin, clean shutdown.
 
     ``executor``: ``"single"`` (rclpy's SingleThreadedExecutor) or ``"events"``
-    (``rclpy.experimental.EventsExecutor``: about 3x less CPU per message; spun through ``spin_once``, because
-    its ``spin()`` busy-loops without dispatching in these wheels). The environment variable
+    (``rclpy.experimental.EventsExecutor``: 2-6x less CPU per message and per timer callback; spun through
+    ``spin_until_future_complete``, because its ``spin()`` fires no timers in these wheels). The environment variable
     ``CRANE_EXECUTOR`` (single | events) overrides it, for benchmarks; ``CRANE_PROFILE=DIR`` writes a cProfile
     of the spinning thread to ``DIR/<node>-<pid>.prof`` when the node ends.
     """
@@ -238,8 +238,11 @@ def run_node(table: ParamTable, factory: Callable[[], Any], argv: list[str] | No
     try:
         ex.add_node(node)
         if executor == "events":
-            while rclpy.ok():
-                ex.spin_once(timeout_sec=0.05)
+            from rclpy.task import Future
+
+            never = Future()  # spin until shutdown (ExternalShutdownException) or a node's SystemExit: one call
+            while rclpy.ok():  # dispatches events in C++ (a timer callback 63 µs of CPU against 129 µs through
+                ex.spin_until_future_complete(never, timeout_sec=1.0)  # a spin_once loop)
         else:
             ex.spin()
     except (KeyboardInterrupt, ExternalShutdownException):

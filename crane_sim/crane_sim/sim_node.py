@@ -18,8 +18,8 @@ most once per second, and the last valid command is held. An axis that runs into
 :mod:`crane_sim.end_stops`) is warned about and counted in /diagnostics.
 
 Parameters: one table, :data:`crane_sim.params.PARAMS` (``sim_node --help`` prints it); an unknown name, a wrong
-type or an out-of-range value exits with code 2 and a message naming it. Spun by rclpy's EventsExecutor (through
-``spin_once``, :func:`crane_description.ros_params.run_node`); SIGINT and SIGTERM end it cleanly in every mode.
+type or an out-of-range value exits with code 2 and a message naming it. Spun by rclpy's EventsExecutor
+(:func:`crane_description.ros_params.run_node`); SIGINT and SIGTERM end it cleanly in every mode.
 """
 from __future__ import annotations
 
@@ -319,9 +319,9 @@ class SimNode(Node):
 def main(argv: list[str] | None = None) -> int:
     """``sim_node``: strict parameters (``--help``, unknown names exit 2), clean SIGINT/SIGTERM.
 
-    EventsExecutor, spun through ``spin_once`` (its ``spin()`` in the Jazzy wheels fires no timers and does not
-    return after shutdown): a timer callback costs 114 µs of CPU against 728 µs in the SingleThreadedExecutor
-    (docs/performance.md, idle stack)."""
+    EventsExecutor (run_node spins it through ``spin_until_future_complete``: its ``spin()`` in the Jazzy wheels
+    fires no timers and does not return after shutdown): a timer callback costs 63-114 µs of CPU against 728 µs
+    in the SingleThreadedExecutor (docs/performance.md "Idle stack")."""
     return run_node(PARAMS, SimNode, argv, executor="events")
 
 

@@ -39,6 +39,12 @@ def sim(harness, ros):
     res = ros.call(reset, ResetSim.Request(to_rest=True))
     assert res.success, res.message
     ros.spin_until(lambda: topics["truth"], 20, "the t = 0 state")
+    # one step holding still: had we matched before the node's own first publish, a second t = 0 state is on its
+    # way; from one writer it comes before the t = 0.02 one, so once that is in, every test starts on one state
+    hold = AxisCommand(mode=AxisCommand.MODE_ACCELERATION, trolley=0.0)
+    hold.header.stamp = topics["truth"][-1].header.stamp
+    pub.publish(hold)
+    ros.spin_until(lambda: _ns(topics["truth"][-1].header.stamp) > 0, 20, "the first step")
     return proc, topics, pub, reset
 
 
@@ -83,10 +89,11 @@ def test_lockstep_one_step_per_command(ros, sim):
     # the markers show the same state: the rope runs from the trolley to the hook, 1.2 m long, behind it
     markers = {m.ns: m for m in topics["markers"][-1].markers}
     assert {"girder", "trolley", "rope", "hook", "load"} <= set(markers)
+    shown = {_ns(m.header.stamp): m for m in topics["truth"]}[_ns(markers["rope"].header.stamp)]  # every 0.1 s
     top, hook = markers["rope"].points
-    assert top.x == pytest.approx(last.trolley, abs=1e-9)
+    assert top.x == pytest.approx(shown.trolley, abs=1e-9) and shown.trolley > 0.05
     assert math.dist((top.x, top.y, top.z), (hook.x, hook.y, hook.z)) == pytest.approx(1.2, abs=1e-9)
-    assert hook.x - top.x == pytest.approx(1.2 * math.sin(last.sway_x), abs=1e-9) and hook.x < top.x
+    assert hook.x - top.x == pytest.approx(1.2 * math.sin(shown.sway_x), abs=1e-9) and hook.x < top.x
     assert 9.0 < imu.linear_acceleration.z < 10.5
 
 
