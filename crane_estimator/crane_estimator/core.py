@@ -72,6 +72,13 @@ def config_for_crane(crane: Crane, **changes) -> EstimatorConfig:
                            latency_s=changes.pop("latency_s", 1.0 / rate), **changes)
 
 
+def _rows3(vectors) -> list[list[float]] | None:
+    """3-vectors (arrays or sequences) as lists of floats; None when one is not of length 3."""
+    out = [v.tolist() if type(v) is np.ndarray and v.dtype == np.float64 else [float(x) for x in v]
+           for v in vectors]
+    return out if all(len(v) == 3 for v in out) else None
+
+
 @dataclass(frozen=True)
 class Estimate:
     stamp: float  #: s
@@ -204,12 +211,10 @@ class Estimator:
         if not n or p is None or not p.compiled or (self.cfg.frame_id and frame_id is not None
                                                      and frame_id != self.cfg.frame_id):
             return self._imu_each(stamps, accels, gyros, frame_id)
-        S = [float(s) for s in stamps]
-        A, G = np.asarray(accels, dtype=float), np.asarray(gyros, dtype=float)
-        if A.shape != (n, 3) or G.shape != (n, 3) or not (np.isfinite(A).all() and np.isfinite(G).all()
-                                                          and all(map(math.isfinite, S))):
+        S, Al, Gl = [float(s) for s in stamps], _rows3(accels), _rows3(gyros)
+        # NaN and inf reach the sum (a huge finite value that overflows it only costs the slow path)
+        if Al is None or Gl is None or not math.isfinite(sum(S) + sum(map(sum, Al)) + sum(map(sum, Gl))):
             return self._imu_each(stamps, accels, gyros, frame_id)
-        Al, Gl = A.tolist(), G.tolist()
         last, i = None, 0
         while i < n:
             s = S[i]
@@ -243,7 +248,7 @@ class Estimator:
         a0, a1 = self._accel_floats(S[i] - lat)
         hoist = tr.axes["hoist"].ready
         rows, qps, keep, gaps = [], [], [], []
-        t_prev = self.t
+        t_prev, last_dt, last_l, qp = self.t, None, None, 0
         for j in range(i, len(S)):
             s = S[j]
             t_meas = s - lat
@@ -256,14 +261,15 @@ class Estimator:
             dt = t_meas - t_prev
             gaps.append(dt > timeout)
             dt = min(dt, 1.0)
-            qp = 0
-            if dt > 0.0:
-                key = (round(dt * 1e9), p.rope_length)
-                Q = p._q_cache.get(key)
-                if Q is None:
-                    Q = p._process_noise(dt)
-                keep.append(Q)
-                qp = p._q_ptr[key]
+            if dt != last_dt or p.rope_length != last_l:  # else the same Q (consecutive steps mostly agree)
+                last_dt, last_l, qp = dt, p.rope_length, 0
+                if dt > 0.0:
+                    key = (round(dt * 1e9), p.rope_length)
+                    Q = p._q_cache.get(key)
+                    if Q is None:
+                        Q = p._process_noise(dt)
+                    keep.append(Q)
+                    qp = p._q_ptr[key]
             qps.append(qp)
             g, f = Gl[j], Al[j]
             rows += (dt, a0, a1, g[1], g[0], f[0], f[1], gv, av, s - t_meas, p.rope_length, p.rope_rate)

@@ -23,6 +23,7 @@ result carries the error.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import hashlib
 import json
 import math
@@ -220,6 +221,15 @@ def residual_period(crane, rope_length: float, load_mass: float) -> float:
     return pendulum_period(rope_length, crane.gravity)
 
 
+@functools.lru_cache(maxsize=16)
+def _load_crane(name: str):
+    """crane_sim's ``load_crane``, parsed once per process (a description is frozen; a batch of points on one
+    crane would parse its YAML for each, ~5 ms)."""
+    from crane_sim.validation import load_crane
+
+    return load_crane(name)
+
+
 def _simulate(spec: PointSpec) -> PointResult:
     from crane_controller import reference
     from crane_testing import closed_loop
@@ -227,10 +237,8 @@ def _simulate(spec: PointSpec) -> PointResult:
     from crane_planner.api import plan
     from crane_planner.request import PlanRequest
     from crane_sim.simulator import CraneSimulator, SimConfig
-    from crane_sim.validation import load_crane
-
     check(spec)
-    crane = load_crane(spec.crane)
+    crane = _load_crane(spec.crane)
     seed = derived_seed(spec) if spec.seed is None else int(spec.seed)
     design = crane.rope.length
     actual = design * spec.rope_length_factor
