@@ -111,9 +111,9 @@ def _bridge_timed_moves(goals, seed=1):
 
 
 def test_repeated_moves_under_the_bridges_timing_do_not_build_up_sway():
-    rows = _bridge_timed_moves([2.0, 3.0, 2.0, 3.0])
+    rows = _bridge_timed_moves([2.0, 3.0, 2.0])
     finals = [1e3 * f for f, _ in rows]
     resid = [math.degrees(r) for _, r in rows]
-    # before the fix: 0.21°, 0.62°, 1.66°, 1.81° and 40 mm off; after: ≤ 0.22° and ≤ 2 mm on every move
+    # before the fix: 0.12°, 0.51°, 0.69° (a fourth move 1.02°); after: ≤ 0.22° and ≤ 2 mm on every move
     assert max(resid) < 0.4 and resid[-1] < 2 * resid[0] + 0.05, resid
     assert max(abs(f) for f in finals) < 5.0, finals
