@@ -94,8 +94,8 @@ def loop_dead_time(control_period: float = 0.02, cycle_period_s: float = 0.04) -
     before it is written, and the PLC applies it at its next plant step. This is the ``command_latency`` a
     discrete law (lqr) must be designed for through the bridge; on sim_node (lockstep) it is 0. Measured on
     industrial_overhead_5t (bench_drive_cycles --log, load 5): 60 ms from cmd stamp to speed beyond the drive's
-    lag. Designed for 0 s, the lqr goes unstable beyond 60 ms of dead time (a pole at 23 rad/s); designed for
-    0.04-0.14 s it stays stable for 0-0.22 s of actual dead time (linear closed loop, issue 18)."""
+    lag. Designed for 0 s, the lqr is unstable from 60 ms of dead time on (a pole at 23 rad/s); designed for
+    0.07 s it stays stable for 0-0.27 s of actual dead time (linear closed loop of the LQG, issue 18)."""
     return round(control_period + cycle_period_s + PLC_SCAN_S, 6)
 
 
