@@ -7,8 +7,9 @@ planned acceleration ([hoang2014] eq. 4), integrated once at load time.
 """
 from __future__ import annotations
 
+import bisect
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from scipy import signal
@@ -20,11 +21,26 @@ class ReferenceError(ValueError):
     """An invalid reference; the message names the offending field."""
 
 
+_KEYS = ("position", "velocity", "acceleration", "sway", "sway_rate")
+
+
 @dataclass
 class Reference:
+    """The samples are read-only once sampled: :meth:`sample` keeps them as float lists (it runs every control
+    step, where numpy's per-element indexing cost more than the interpolation)."""
+
     t: np.ndarray  #: s from the start of the move
     axes: dict[str, dict[str, np.ndarray]]  #: axis -> {position, velocity, acceleration, sway, sway_rate}
     method: str = ""
+    _lists: tuple | None = field(default=None, init=False, repr=False, compare=False)
+
+    def _as_lists(self) -> tuple[list, dict[str, tuple]]:
+        c = self._lists
+        if c is None or c[0] is not self.t or c[1] is not self.axes:  # built again if t or axes are replaced
+            c = self._lists = (self.t, self.axes, np.asarray(self.t, dtype=float).tolist(),
+                               {a: tuple(np.asarray(s[k], dtype=float).tolist() for k in _KEYS)
+                                for a, s in self.axes.items()})
+        return c[2], c[3]
 
     @property
     def duration(self) -> float:
@@ -36,23 +52,20 @@ class Reference:
 
     def sample(self, t: float) -> dict[str, AxisRef]:
         """Linear interpolation inside the plan; the last sample (at rest) after it, the first before it."""
-        tt = self.t
+        tt, axes = self._as_lists()
         if t <= tt[0]:
             i, f = 0, 0.0
         elif t >= tt[-1]:  # at rest at the goal; the nominal sway is zero (what the feedback should reach)
-            return {a: AxisRef(float(s["position"][-1]), float(s["velocity"][-1]), 0.0) for a, s in self.axes.items()}
+            return {a: AxisRef(s[0][-1], s[1][-1], 0.0) for a, s in axes.items()}
         else:
-            i = int(np.searchsorted(tt, t, side="right")) - 1
+            i = bisect.bisect_right(tt, t) - 1
             f = (t - tt[i]) / (tt[i + 1] - tt[i])
         out = {}
-        for a, s in self.axes.items():
+        for a, s in axes.items():
             if f == 0.0:
-                out[a] = AxisRef(float(s["position"][i]), float(s["velocity"][i]), float(s["acceleration"][i]),
-                                 float(s["sway"][i]), float(s["sway_rate"][i]))
+                out[a] = AxisRef(s[0][i], s[1][i], s[2][i], s[3][i], s[4][i])
             else:
-                v = [float(s[k][i] + f * (s[k][i + 1] - s[k][i]))
-                     for k in ("position", "velocity", "acceleration", "sway", "sway_rate")]
-                out[a] = AxisRef(*v)
+                out[a] = AxisRef(*[float(x[i] + f * (x[i + 1] - x[i])) for x in s])
         return out
 
 
