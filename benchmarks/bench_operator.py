@@ -28,6 +28,8 @@ from crane_controller.controller import Controller, ControllerConfig
 from crane_controller.manual import ManualConfig, StickInput
 
 CYCLES = {"hoang_lab": 0.02, "industrial_overhead_5t": 0.04, "ornl_overhead": 0.02}
+EXTRA_CYCLES = {"container_gantry_45t": 0.04}  #: not seed cranes: --cranes only (a velocity-driven hoist: hoisting
+#: while travelling, the rows' hoist deflections)
 SHAPERS = ("zv", "zvd", "ei", "umzvd")
 FEEDBACK_SHAPERS = ("zvd", "umzvd")  #: the shapers also run with sway feedback (the EKF runs are the costly ones)
 FEEDBACK_LAW = "lqr"
@@ -82,7 +84,7 @@ def operator_of(rows: list[dict], antisway: bool):
 def run_session(name: str, rows, t_end: float, shaper: str, feedback: bool, rope_factor: float = 1.0,
                 gust: tuple | None = None):
     crane = load(name)
-    dt = CYCLES[name]
+    dt = {**CYCLES, **EXTRA_CYCLES}[name]
     cfg = SimConfig(crane=name, control_period=dt, physics_dt=PHYSICS_DT, imu_noise=feedback, seed=1,
                     rope_length=crane.rope.length * rope_factor, wind_gusts=(gust,) if gust else ())
     sim = CraneSimulator(cfg)
@@ -136,12 +138,12 @@ def speed_lag(rows, tr, crane) -> list[float]:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--cranes", nargs="+", default=list(CYCLES))
+    ap.add_argument("--cranes", nargs="+", default=list(CYCLES), choices=list(CYCLES) + list(EXTRA_CYCLES))
     ap.add_argument("--sessions", type=int, default=20)
     ap.add_argument("--seed", type=int, default=17)
     ap.add_argument("--releases", type=int, default=2, help="releases per session")
     ap.add_argument("--shapers", nargs="+", default=list(SHAPERS), help="shapers run open loop")
-    ap.add_argument("--feedback-shapers", nargs="+", default=list(FEEDBACK_SHAPERS), help="shapers run with feedback")
+    ap.add_argument("--feedback-shapers", nargs="*", default=list(FEEDBACK_SHAPERS), help="shapers run with feedback")
     ap.add_argument("--condition-sessions", type=int, default=10, help="sessions for rope+20%% and gust")
     ap.add_argument("--conditions", nargs="+", default=["nominal", "rope+20%", "gust"])
     ap.add_argument("--per-release", action="store_true", help="print each release's figures and missed bounds")
@@ -154,12 +156,13 @@ def main() -> None:
            f"{'OT/v s':>7s} {'OT max m':>8s} {'lag s':>6s} {'≤bounds':>7s}")
     for name in args.cranes:
         crane = load(name)
-        ctl0 = Controller(crane, ControllerConfig(law="feedforward", control_period=CYCLES[name]))
+        dt = {**CYCLES, **EXTRA_CYCLES}[name]
+        ctl0 = Controller(crane, ControllerConfig(law="feedforward", control_period=dt))
         period = 2 * math.pi / ctl0.model_frequency
         rng = np.random.default_rng(args.seed)
         sessions = [session_rows(crane, rng, period, args.releases) for _ in range(args.sessions)]
         print()
-        print(f"{name}: T = {period:.2f} s, control period {CYCLES[name] * 1e3:.0f} ms, drive "
+        print(f"{name}: T = {period:.2f} s, control period {dt * 1e3:.0f} ms, drive "
               f"{crane.trolley.drive.kind} (lag {crane.trolley.drive.time_constant} s, speed steps "
               f"{crane.trolley.drive.speed_steps})")
         print(hdr)
