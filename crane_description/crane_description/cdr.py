@@ -11,9 +11,9 @@ same messages.
 
 Values are flat, in field order: nested messages are expanded, a fixed array is its elements one by one,
 a string is a ``str``, a sequence is a list (of numbers or of strings). ``Codec(T).names`` lists them
-(``header.stamp.sec``, ``orientation_covariance[0]``, ``name``, ...). Supported: the primitive types, strings,
-fixed arrays, sequences of primitives or strings, nested messages of those; not sequences of messages
-(``TypeError`` at construction). Decoding reads little-endian plain CDR (XCDR1: what ROS 2's DDS implementations
+(``header.stamp.sec``, ``orientation_covariance[0]``, ``name``, ...). Supported: booleans, integers, floats,
+strings, fixed arrays, sequences of those, nested messages of those; not byte/char fields nor sequences of
+messages (``TypeError`` at construction). Decoding reads little-endian plain CDR (XCDR1: what ROS 2's DDS implementations
 send on this hardware); any other encapsulation is decoded by ``rclpy.serialization.deserialize_message``.
 """
 from __future__ import annotations
@@ -23,9 +23,8 @@ import re
 import struct
 from typing import Any, Sequence
 
-#: CDR type codes (struct) of the ROS IDL primitives
-PRIMITIVES = {"boolean": "?", "octet": "B", "byte": "B", "uint8": "B", "int8": "b", "char": "B",
-              "uint16": "H", "int16": "h", "uint32": "I", "int32": "i", "uint64": "Q", "int64": "q",
+#: CDR type codes (struct) of the ROS IDL primitives (not byte/octet/char: rclpy gives them as bytes or str)
+PRIMITIVES = {"boolean": "?", "uint8": "B", "int8": "b", "uint16": "H", "int16": "h", "uint32": "I", "int32": "i", "uint64": "Q", "int64": "q",
               "float": "f", "double": "d"}
 ENCAPSULATION_LE = b"\x00\x01\x00\x00"  #: CDR_LE, no options (the options bytes are ignored when decoding)
 _U32 = struct.Struct("<I")
