@@ -1,6 +1,7 @@
 """CPU cost of the per-sample and per-step hot paths, fast path vs its reference in the same process
 (docs/performance.md "Closed-loop point"): the estimator's samples/s (Estimator.imu on a recorded hoang_lab
-move; compiled pendulum step vs ``backend="numpy"``), the simulator's control steps/s (CraneSimulator.step at
+move; compiled pendulum step vs ``backend="numpy"``) and its CPU per control step (Estimator.imu_batch vs imu
+per sample), the simulator's control steps/s (CraneSimulator.step at
 20 ms, 1 kHz physics, 200 Hz IMU; compiled period with the IMU vs ``fast_imu = False``), and the same with a gust
 (a force hook: compiled hook steps vs ``Plant.compiled_hooks = False``). CPU time of this process
 (time.process_time), so the figures hold on a loaded machine better than wall time. Never fails on timing.
@@ -20,13 +21,35 @@ def _record(seconds: float):
     from crane_sim.simulator import CraneSimulator, SimConfig
 
     sim = CraneSimulator(SimConfig(crane="hoang_lab", control_period=0.02, seed=1))
-    imu, joints = list(sim.take_imu()), []
+    imu, joints, steps = list(sim.take_imu()), [], []
     for k in range(int(seconds / 0.02)):
         sim.command("force", {"trolley": 2.0 if k < 50 else (-2.0 if k < 100 else 0.0)})
-        imu += sim.step().imu
+        out = sim.step().imu
+        imu += out
         j = sim.joints()
         joints.append((sim.t, list(j), [r.position for r in j.values()]))
+        steps.append((joints[-1], out))  # as a closed loop hands them over: the state t_k, the step's samples
+    _record.steps = steps
     return sim.crane, imu, joints
+
+
+def estimator_step_cost(seconds: float, batch: bool) -> float:
+    """µs of CPU per 20 ms control step (its joint reading and its 4 IMU samples): Estimator.imu_batch (one
+    compiled call, one Estimate per step) or Estimator.imu per sample (the reference)."""
+    from crane_estimator.core import Estimator, config_for_crane
+
+    crane, _, _ = _record(seconds)
+    steps, frame = _record.steps, crane.imu.frame_id
+    est = Estimator(config_for_crane(crane))
+    t0 = time.process_time()
+    for joints, samples in steps:
+        est.joints(*joints)
+        if batch:
+            est.imu_batch([s.stamp for s in samples], [s.accel for s in samples], [s.gyro for s in samples], frame)
+        else:
+            for s in samples:
+                est.imu(s.stamp, s.accel, s.gyro, frame)
+    return 1e6 * (time.process_time() - t0) / len(steps)
 
 
 def estimator_rate(seconds: float, backend: str) -> float:
@@ -79,6 +102,10 @@ def main() -> int:
     out = {"estimator_samples_per_cpu_s": {"compiled": est_rate_fast, "numpy_reference": est_rate_ref}}
     print(f"estimator (hoang_lab pendulum EKF, Estimator.imu): {est_rate_fast:,.0f} samples/CPU-s compiled, "
           f"{est_rate_ref:,.0f} numpy reference ({est_rate_fast / est_rate_ref:.1f}x)")
+    step_batch, step_each = estimator_step_cost(args.seconds, True), estimator_step_cost(args.seconds, False)
+    out["estimator_us_per_control_step"] = {"imu_batch": step_batch, "imu_per_sample": step_each}
+    print(f"estimator per 20 ms step (joints + 4 IMU samples): {step_batch:.0f} µs imu_batch, {step_each:.0f} µs "
+          f"imu per sample ({step_each / step_batch:.1f}x)")
     for gust in (False, True):
         fast, ref = sim_rate(args.seconds, True, gust), sim_rate(min(args.seconds, 4.0) if gust else args.seconds,
                                                                   False, gust)

@@ -25,16 +25,18 @@ from crane_sweep.point import PointSpec, run_point, run_points
 POINT = PointSpec(crane="hoang_lab", distance=2.0, method="zvd", law="partial_state", estimator="pendulum",
                   control_period=0.02, physics_dt=1e-3, duration=20.0)
 #: where a control step spends its time (cumulative, profiler time)
-ENTRY_POINTS = {"estimator: Estimator.imu (per IMU sample)": ("crane_estimator", "imu"),
+ENTRY_POINTS = {"estimator: Estimator.imu_batch (per step)": ("crane_estimator", "imu_batch"),
+                "estimator: Estimator.imu (special samples)": ("crane_estimator", "imu"),
                 "estimator: Estimator.joints (per step)": ("crane_estimator", "joints"),
                 "sim: CraneSimulator.step (physics + IMU)": ("crane_sim", "step"),
-                "sim: HookImu.update (IMU model)": ("crane_sim", "update"),
+                "sim: HookImu.update_ideal (IMU model)": ("crane_sim", "update_ideal"),
                 "sim: CraneSimulator.truth": ("crane_sim", "truth"),
                 "sim: CraneSimulator.joints": ("crane_sim", "joints"),
                 "controller: Controller.update": ("crane_controller", "update"),
+                "closed loop: crane_testing.closed_loop.run": ("crane_testing", "run"),
                 "planner: plan": ("crane_planner", "plan")}
-PACKAGES = ("crane_estimator", "crane_sim", "crane_controller", "crane_planner", "crane_sweep", "crane_bringup",
-            "numpy", "scipy")
+PACKAGES = ("crane_estimator", "crane_sim", "crane_controller", "crane_planner", "crane_testing", "crane_sweep",
+            "crane_bringup", "numpy", "scipy")
 
 
 def cpu_per_point(repeats: int) -> list[float]:
