@@ -38,6 +38,19 @@ def cpu_s(pid: int) -> dict[str, float]:
     return out
 
 
+def sim_clock(probe, diags: list) -> tuple[float, float]:
+    """(wall, sim time) of the next sim_node /diagnostics message (after what came in the meantime)."""
+    def sim_t(arr):
+        for st in arr.status:
+            if st.name.startswith("crane_sim"):
+                return float(next(kv.value for kv in st.values if kv.key == "sim_time_s"))
+        return None
+    probe.spin_for(0.2)
+    n = len(diags)
+    probe.spin_until(lambda: any(sim_t(d) is not None for d in diags[n:]), 10, "the sim's /diagnostics")
+    return time.monotonic(), next(sim_t(d) for d in diags[n:] if sim_t(d) is not None)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--seconds", type=float, default=60.0)
@@ -59,10 +72,16 @@ def main() -> None:
         from crane_msgs.msg import CraneState
         truth = probe.collect(CraneState, "/crane/state_truth", 10)
         probe.spin_until(lambda: truth and truth[-1].header.stamp.sec >= 2, 120, "the loop running (t > 2 s)")
-        probe.close()
+        probe.close()  # (a reader of state_truth would cost the sim a delivery per step)
+        probe = RosProbe(domain)
+        from diagnostic_msgs.msg import DiagnosticArray
+        diags = probe.collect(DiagnosticArray, "/diagnostics", 50)  # the sim's sim_time_s, once a second
+        sim_a = sim_clock(probe, diags)
         c0, t0 = {p.name: cpu_s(p.pid) for p in procs}, time.monotonic()
         time.sleep(args.seconds)
         c1, wall = {p.name: cpu_s(p.pid) for p in procs}, time.monotonic() - t0
+        sim_b = sim_clock(probe, diags)
+        probe.close()
         total = 0.0
         for p in procs:
             d = {k: (v - c0[p.name].get(k, 0.0)) / wall for k, v in c1[p.name].items()}
@@ -72,6 +91,8 @@ def main() -> None:
             print(f"{p.name:16s} {100 * d['total']:6.1f} % of one core ({threads})")
         print(f"{'sum':16s} {100 * total:6.1f} % of one core over {wall:.0f} s (real_time_factor {args.rtf}, "
               f"period {args.period * 1000:g} ms, load average {os.getloadavg()[0]:.1f})")
+        print(f"the loop ran {(sim_b[1] - sim_a[1]) / (sim_b[0] - sim_a[0]):.3f}x real time over the window "
+              f"(sim_time_s of the sim's /diagnostics)")
     finally:
         h.stop_all()
         release_domain(domain)
