@@ -265,11 +265,11 @@ def _simulate(spec: PointSpec) -> PointResult:
         sim.crane = sim_crane
         sim.reset({"trolley": start} if spec.start is not None else None)
     ctl = Controller(crane, ControllerConfig(law=spec.law, control_period=spec.control_period, rope_length=design))
-    load_sway: list[float] = []
-    on_step = (lambda s, c, o: load_sway.append(s.truth()["load_sway_x"])) if crane.hook is not None else None
+    record = ("load_sway_x",) if crane.hook is not None else ()
     tr = closed_loop.run(sim, ctl, duration, reference.from_plan(p, crane), sway_source=_SwaySource(crane, spec),
-                         on_step=on_step)
-    return _measure(spec, seed, crane, tr, p.duration, goal, actual, period, np.asarray(load_sway), ctl.mode)
+                         record=record)
+    load_sway = tr.truth.get("load_sway_x", np.zeros(0))
+    return _measure(spec, seed, crane, tr, p.duration, goal, actual, period, load_sway, ctl.mode)
 
 
 def _measure(spec, seed, crane, tr, plan_end, goal, rope, period, load_sway, mode) -> PointResult:

@@ -32,6 +32,7 @@ class Trace:
     load_x: np.ndarray | None = field(default=None)  #: m, the load's world position (operator sessions)
     load_y: np.ndarray | None = field(default=None)
     rope: np.ndarray | None = field(default=None)  #: m, the rope length
+    truth: dict[str, np.ndarray] = field(default_factory=dict)  #: the ``record`` fields of the truth per step
 
     def window(self, t0: float, t1: float) -> np.ndarray:
         return (self.t >= t0 - 1e-9) & (self.t <= t1 + 1e-9)
@@ -44,15 +45,16 @@ def truth_sway(sim) -> dict[str, Sway]:
 
 def run(sim, controller: Controller, duration: float, reference: Reference | None = None,
         sway_source: Callable | None = None, on_step: Callable | None = None, operator: Callable | None = None,
-        manual=None) -> Trace:
+        manual=None, record: tuple[str, ...] = ()) -> Trace:
     """Step ``sim`` for ``duration`` s; start ``reference`` at t = 0. ``sway_source(sim, imu_samples, joints)``
     returns the sway dict (default: the simulator's truth) or None (no valid estimate this step); the hoist joint,
     when the model has one, is passed as the rope length. ``operator(t)`` → (StickInput | None, antisway): an
     operator session in MANUAL (``manual``: its :class:`crane_controller.manual.ManualConfig`); a refused
-    entry raises RuntimeError with the controller's reason."""
+    entry raises RuntimeError with the controller's reason. ``record``: more fields of ``sim.truth()`` to keep per
+    step (``Trace.truth``; e.g. ``load_sway_x``), read from the truth the trace takes anyway."""
     dt = sim.config.control_period
     n = int(round(duration / dt))
-    rec = []
+    rec, extra = [], []
     geo = np.zeros((n, 3)) if operator is not None else None
     if reference is not None:
         controller.start(reference, sim.t)
@@ -73,6 +75,8 @@ def run(sim, controller: Controller, duration: float, reference: Reference | Non
         if on_step:
             on_step(sim, controller, out)
         s = sim.truth()
+        if record:
+            extra.append(tuple(s[f] for f in record))
         rec.append((sim.t, s["trolley"], s.get("bridge", 0.0), s["sway_x"], s.get("sway_y", 0.0),
                     out.values.get("trolley", 0.0), out.values.get("bridge", 0.0), out.state + 10 * out.saturated))
         if geo is not None:
@@ -83,6 +87,8 @@ def run(sim, controller: Controller, duration: float, reference: Reference | Non
         imu = sim.step().imu
     rec = np.array(rec, dtype=float).reshape(n, 8)
     st = rec[:, 7]
-    extra = {} if geo is None else {"load_x": geo[:, 0], "load_y": geo[:, 1], "rope": geo[:, 2]}
+    more = {} if geo is None else {"load_x": geo[:, 0], "load_y": geo[:, 1], "rope": geo[:, 2]}
+    kept = np.array(extra, dtype=float).reshape(n, len(record))
     return Trace(rec[:, 0], rec[:, 1], rec[:, 2], rec[:, 3], rec[:, 4], rec[:, 5], rec[:, 6], st % 10, st >= 10,
-                 reference.duration if reference is not None else 0.0, **extra)
+                 reference.duration if reference is not None else 0.0, **more,
+                 truth={f: kept[:, i] for i, f in enumerate(record)})
