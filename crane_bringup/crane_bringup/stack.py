@@ -100,6 +100,11 @@ def controller_params(spec: RunSpec) -> dict:
          "control_period": spec.control_period, "rope_length": design}
     if realtime(spec):
         p.update(MODBUS_RUN_TIMEOUTS["controller_node"])
+    if spec.plant == "modbus":
+        from crane_drive_sim.stack import loop_dead_time
+
+        # what a discrete law (lqr) must be designed for through the bridge (tick + bridge cycle + PLC step)
+        p["command_latency"] = loop_dead_time(spec.control_period)
     return p
 
 

@@ -27,5 +27,5 @@ def test_scenario_run_launch_has_the_runners_nodes_and_parameters():
     spec = next(r for r in load_scenario("demo").runs if r.rope_factor == 1.2)
     nodes = mod.nodes_for("demo", spec.name, True, "/tmp/x")
     exes = [n.node_executable for n in nodes]
-    assert exes == ["sim_node", "planner_node", "controller_node", "estimator_node", "record"]
+    assert exes == ["sim_node", "planner_node", "estimator_node", "controller_node", "record"]
     assert nodes[0]._Node__parameters == [stack.sim_params(spec)]
