@@ -8,7 +8,7 @@ import time
 import pytest
 
 pytest.importorskip("rclpy")
-pytestmark = pytest.mark.dds
+pytestmark = [pytest.mark.dds, pytest.mark.realtime]  # on the wall clock: run alone (./crane test, second phase)
 
 from crane_msgs.msg import AxisCommand, CraneState  # noqa: E402
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus  # noqa: E402
