@@ -1,6 +1,8 @@
 """``compare`` on bags written from the offline simulator (crane_sim.offline) of planned moves: the metrics it
 reads back from the bag equal the simulator's own (crane_sim.metrics via SimResult), the estimator error equals
 a known injected offset, the rigid-body reference is D/v + v/a, and the CLI writes JSON, CSV and plots."""
+import contextlib
+import io
 import json
 import math
 import subprocess
@@ -122,11 +124,18 @@ def test_cli_json_csv_plots_and_bad_input(bags, tmp_path):
     assert bad.returncode == 2 and "no bag" in bad.stderr and "Traceback" not in bad.stderr
 
 
-COMPARE = [sys.executable, "-c", "import sys; from crane_bringup.compare import main; sys.exit(main())"]
+def _compare(*args) -> subprocess.CompletedProcess:
+    """compare's main() in this process (test_cli_json_csv_plots_and_bad_input runs it as a process): exit code
+    and both streams, as a subprocess would give them — without ~2 s of CPU in imports per call."""
+    from crane_bringup.compare import main
 
-
-def _compare(*args):
-    return subprocess.run(COMPARE + [str(a) for a in args], capture_output=True, text=True, timeout=120)
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        try:
+            rc = main([str(a) for a in args])
+        except SystemExit as exc:  # argparse's own errors
+            rc = exc.code
+    return subprocess.CompletedProcess(list(args), rc, out.getvalue(), err.getvalue())
 
 
 def test_a_bag_without_run_information_compares_with_notes(bags, tmp_path):

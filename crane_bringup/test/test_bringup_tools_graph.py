@@ -11,7 +11,7 @@ import pytest
 
 pytest.importorskip("rclpy")
 
-pytestmark = [pytest.mark.dds, pytest.mark.realtime]  # on the wall clock: run alone (./crane test, second phase)
+pytestmark = [pytest.mark.dds, pytest.mark.realtime]  # nodes on the wall clock
 DT = 0.02  # s
 
 

@@ -13,7 +13,7 @@ import pytest
 
 pytest.importorskip("rclpy")
 
-pytestmark = [pytest.mark.dds, pytest.mark.realtime]  # on the wall clock: run alone (./crane test, second phase)
+pytestmark = [pytest.mark.dds, pytest.mark.realtime]  # nodes on the wall clock
 CRANE = Path(__file__).resolve().parents[2] / "crane"
 
 SCENARIO = """

@@ -11,8 +11,19 @@ from crane_planner import cli
 
 
 def _plan(*args):
+    """Through the installed executable (one test keeps that path checked: entry point, exit code, streams)."""
     return subprocess.run([str(CRANE), "run", "crane_planner", "plan", *args], capture_output=True, text=True,
                           timeout=120)
+
+
+def _plan_here(capsys, *args) -> subprocess.CompletedProcess:
+    """The same main() in this process (a subprocess costs ~2.3 s of CPU in imports): exit code and streams."""
+    try:
+        rc = cli.plan_main(list(args))
+    except SystemExit as exc:  # argparse's own errors
+        rc = exc.code
+    out, err = capsys.readouterr()
+    return subprocess.CompletedProcess(list(args), rc, out, err)
 
 
 def test_staircase_json_has_the_documented_fields():
@@ -59,10 +70,15 @@ def test_dt_csv_and_plot(tmp_path, capsys):
     (["--distance", "1"], "--method (every method at once: --compare)"),
     (["--method", "zv", "--distance", "abc"], "invalid float value"),
 ])
-def test_bad_arguments_exit_2_with_the_reason(args, reason):
-    r = _plan(*args)
+def test_bad_arguments_exit_2_with_the_reason(args, reason, capsys):
+    r = _plan_here(capsys, *args)
     assert r.returncode == 2
     assert reason in r.stderr, r.stderr
+
+
+def test_the_installed_executable_exits_2_with_the_reason():
+    r = _plan("--method", "warp", "--distance", "1")
+    assert r.returncode == 2 and "method: unknown 'warp'; valid:" in r.stderr, r.stderr
 
 
 def test_plan_move_client_against_the_node(harness):
@@ -79,12 +95,12 @@ def test_plan_move_client_against_the_node(harness):
     assert "goal_trolley: 99.0 m is outside the rail" in bad.log()
 
 
-def test_options_the_method_ignores_are_noted():
-    r = _plan("--method", "zv", "--distance", "2", "--stairs", "4", "--robust-band", "0.1")
+def test_options_the_method_ignores_are_noted(capsys):
+    r = _plan_here(capsys, "--method", "zv", "--distance", "2", "--stairs", "4", "--robust-band", "0.1")
     assert r.returncode == 0, r.stderr
     assert "stairs is ignored by zv (used by staircase)" in r.stderr
     assert "robust_band is ignored by zv (used by time_optimal, auto)" in r.stderr
-    r = _plan("--method", "staircase", "--distance", "2", "--stairs", "4")
+    r = _plan_here(capsys, "--method", "staircase", "--distance", "2", "--stairs", "4")
     assert "ignored" not in r.stderr
 
 

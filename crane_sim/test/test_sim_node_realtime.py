@@ -8,7 +8,7 @@ import time
 import pytest
 
 pytest.importorskip("rclpy")
-pytestmark = [pytest.mark.dds, pytest.mark.realtime]  # on the wall clock: run alone (./crane test, second phase)
+pytestmark = [pytest.mark.dds, pytest.mark.realtime]  # nodes on the wall clock
 
 from crane_msgs.msg import AxisCommand, CraneState  # noqa: E402
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus  # noqa: E402

@@ -69,9 +69,10 @@ def pytest_make_collect_report(collector):
 def pytest_collection_modifyitems(config, items):
     """Work units for ``./crane test``'s workers (pytest-xdist, ``--dist loadgroup``).
 
-    Every DDS test is in one group, so DDS stacks never run two at a time (their timing checks hold as on one
-    worker) while the library tests run beside them; any other test stays with its module, so a module-scoped
-    fixture is built once. An explicit ``xdist_group`` mark wins. Without xdist the marks do nothing.
+    Every DDS test is in one group, so DDS stacks never run two at a time; any other test stays with its module,
+    so a module-scoped fixture is built once. An explicit ``xdist_group`` mark wins. Without xdist the marks do
+    nothing. (``./crane test`` runs the DDS tests in a phase of their own, one at a time, with nothing beside
+    them; the grouping keeps a user's ``-n 2`` run of everything sane.)
     """
     for item in items:
         if item.get_closest_marker("xdist_group") is not None:

@@ -9,7 +9,7 @@ pytest.importorskip("rclpy")
 
 from crane_msgs.msg import AxisCommand, CraneState, SwayEstimate  # noqa: E402
 
-pytestmark = [pytest.mark.dds, pytest.mark.realtime]  # on the wall clock: run alone (./crane test, second phase)
+pytestmark = [pytest.mark.dds, pytest.mark.realtime]  # nodes on the wall clock
 
 
 def _t(msg) -> float:
