@@ -102,7 +102,9 @@ def _stamps_ns(bag, topic: str) -> list[int]:
 
 
 def test_a_killed_node_is_named_and_the_partial_bag_is_readable(harness, tmp_path):
-    out = _run(harness, tmp_path, "--only", "zvd", "--kill-after", "2.0", "controller_node")
+    # 0.5 s of wall time after the move starts: mid-move at any loop speed (a quiet machine runs the whole
+    # 15 s of sim in ~2 s of wall, so a kill after 2.0 s once came after the run had ended)
+    out = _run(harness, tmp_path, "--only", "zvd", "--kill-after", "0.5", "controller_node")
     assert out.returncode == 1
     assert "controller_node" in out.stderr and "exited with code" in out.stderr
     assert "Traceback" not in out.stderr.split("log tail")[0]
