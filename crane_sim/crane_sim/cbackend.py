@@ -454,6 +454,7 @@ class ScalarStepper:
         lib.advance_sampled.argtypes = [ip, ctypes.c_void_p, dp] + [ctypes.c_void_p] * 3 + [ip] \
             + [ctypes.c_void_p] * 5 + [ip] + [ctypes.c_void_p] * 6 + [dp, ctypes.c_void_p]
         self._r = np.zeros(3)
+        self._held: tuple | None = None  #: (modes, taus, amax) in the buffers
         self._chunk_buffers(8)
         self._ptrs = [a.ctypes.data for a in (self._p, self.q, self.qd)], \
             [a.ctypes.data for a in (self.aidx, self.mode, self.u, self.tau, self.amax)], \
@@ -462,13 +463,18 @@ class ScalarStepper:
     def _chunk_buffers(self, n: int) -> None:
         """Room for ``n`` chunks; the buffers' addresses are taken once (numpy's ``.ctypes`` costs µs per use)."""
         self._chunks, self._imu = np.zeros(n, dtype=np.intc), np.zeros((n, 6))
+        self._chunk_list: list[int] = []  #: what _chunks holds
         self._cptrs = (self._chunks.ctypes.data, self._r.ctypes.data, self._imu.ctypes.data)
 
     def _set_inputs(self, q, qd, modes, values, taus, amax, motors) -> None:
         self.q[:], self.qd[:] = q, qd
         na = len(modes)
-        self.mode[:na] = [_MODES[m] for m in modes]
-        self.u[:na], self.tau[:na], self.amax[:na] = values, taus, amax
+        held = (list(modes), list(taus), list(amax))
+        if held != self._held:  # modes, time constants and limits mostly stay from one period to the next
+            self.mode[:na] = [_MODES[m] for m in modes]
+            self.tau[:na], self.amax[:na] = taus, amax
+            self._held = held
+        self.u[:na] = values
         for i, drive in (motors or {}).items():
             self.motor_params[i] = drive.c_parameters()
             self.motor_state[i] = drive.c_state()
@@ -482,7 +488,8 @@ class ScalarStepper:
         nc = len(chunks)
         if self._chunks.size < nc:
             self._chunk_buffers(nc)
-        self._chunks[:nc] = chunks
+        if chunks != self._chunk_list:
+            self._chunks[:nc] = self._chunk_list = list(chunks)
         self._r[:] = imu_offset
         p0, p1, p2 = self._ptrs
         chunks_ptr, r_ptr, imu_ptr = self._cptrs

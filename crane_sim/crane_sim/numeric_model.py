@@ -225,37 +225,44 @@ class CraneModel:
 
     def crane_state_floats(self, q, qd) -> dict[str, float]:
         """:meth:`crane_state` of one state (q, qd of shape (n,), scalar parameters) as plain floats: the same
-        quantities in the same order, on Python floats (the simulator reads its truth every control step)."""
-        c = self.compiled
-        ql, qdl = [float(v) for v in q], [float(v) for v in qd]
-        n, args = len(ql), ql + list(self.pvec)
+        quantities in the same order, on Python floats (the simulator reads its truth every control step; the
+        model's indices and keys are looked up once, :meth:`_floats_plan`)."""
+        plan = self.__dict__.get("_fplan") or self._floats_plan()
+        axes, hoist, ropes, twist = plan
+        ql, qdl = np.asarray(q, float).tolist(), np.asarray(qd, float).tolist()
+        n, args = len(ql), ql + self._pvec
         out: dict[str, float] = {}
-        for axis in ("trolley", "bridge"):
-            i = c.spec.actuated.get(axis)
-            out[axis], out[f"{axis}_velocity"] = (ql[i], qdl[i]) if i is not None else (0.0, 0.0)
-        if "hoist" in c.spec.actuated:
-            i = c.spec.actuated["hoist"]
-            out["rope_length"], out["rope_rate"] = ql[i], qdl[i]
-        else:
-            out["rope_length"], out["rope_rate"] = float(self.params["l"]), 0.0
-        out["hoist"], out["hoist_velocity"] = out["rope_length"], out["rope_rate"]
-        for rope, prefix in (("rope", ""), ("sling", "load_")):
-            if rope not in c.spec.ropes:
-                continue
-            fe, fJ = c._ropes[rope]
+        for key, vkey, i in axes:
+            out[key], out[vkey] = (ql[i], qdl[i]) if i is not None else (0.0, 0.0)
+        rope = (ql[hoist], qdl[hoist]) if hoist is not None else (float(self.params["l"]), 0.0)
+        out["rope_length"], out["rope_rate"] = rope
+        out["hoist"], out["hoist_velocity"] = rope
+        for fe, fJ, keys, polar in ropes:
             e = [float(v) for v in fe(*args)]
             J = [float(v) for v in fJ(*args)]
-            ed = [sum(J[k * n + i] * qdl[i] for i in range(n)) for k in range(3)]
-            for ax, k in (("x", 0), ("y", 1)):
+            ed = [sum([J[k * n + i] * qdl[i] for i in range(n)]) for k in range(3)]
+            for (key, rkey), k in zip(keys, (0, 1)):
                 den = e[k] ** 2 + e[2] ** 2
-                out[f"{prefix}sway_{ax}"] = math.atan2(e[k], -e[2])
-                out[f"{prefix}sway_{ax}_rate"] = (-e[2] * ed[k] + e[k] * ed[2]) / den
-            if rope == "rope":
+                out[key] = math.atan2(e[k], -e[2])
+                out[rkey] = (-e[2] * ed[k] + e[k] * ed[2]) / den
+            if polar:
                 out["theta1"] = math.acos(min(max(-e[2], -1.0), 1.0))
                 out["theta2"] = math.atan2(e[1], e[0])
-        names = c.spec.coordinate_names
-        out["twist"] = ql[names.index("twist")] if "twist" in names else 0.0
+        out["twist"] = ql[twist] if twist is not None else 0.0
         return out
+
+    def _floats_plan(self) -> tuple:
+        """What :meth:`crane_state_floats` reads where: ((key, velocity key, index | None) per travel axis, the
+        hoist index | None, (e, J_e, keys, is the rope) per rope, the twist index | None); kept on the model."""
+        c = self.compiled
+        act, names = c.spec.actuated, c.spec.coordinate_names
+        axes = tuple((a, f"{a}_velocity", act.get(a)) for a in ("trolley", "bridge"))
+        ropes = tuple((*c._ropes[r], tuple((f"{prefix}sway_{ax}", f"{prefix}sway_{ax}_rate") for ax in "xy"),
+                       r == "rope")
+                      for r, prefix in (("rope", ""), ("sling", "load_")) if r in c.spec.ropes)
+        plan = (axes, act.get("hoist"), ropes, names.index("twist") if "twist" in names else None)
+        object.__setattr__(self, "_fplan", plan)
+        return plan
 
     def hook_kinematics(self, q, qd, qdd) -> HookKinematics:
         """World-frame kinematics of the hook point and frame (single pendulums: the rope end = load point)."""

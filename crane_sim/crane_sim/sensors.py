@@ -139,25 +139,30 @@ class HookImu:
         return (np.clip(f, -self.spec.accel_range, self.spec.accel_range),
                 np.clip(w, -self.spec.gyro_range, self.spec.gyro_range))
 
-    def _draw12(self) -> list[float]:
-        i = self._next_normal
-        if i + 12 > len(self._normals):
-            self._normals, i = self._rng.standard_normal(12 * 256).tolist(), 0
-        self._next_normal = i + 12
-        return self._normals[i:i + 12]
-
     def _measure_ideal(self, f: list, w: list) -> tuple[np.ndarray, np.ndarray]:
-        """:meth:`_measure` from the ideal reading (f, w as floats), on plain floats."""
+        """:meth:`_measure` from the ideal reading (f, w as floats), on plain floats: the same operations written
+        out per axis, the clip as comparisons (``min(max(v, -r), r)``, NaN kept), the normals drawn 3072 at a
+        time (the same stream)."""
         ra, rg = self.spec.accel_range, self.spec.gyro_range
+        f0, f1, f2 = f
+        w0, w1, w2 = w
         if self.noise:
-            n = self._draw12()
+            i = self._next_normal
+            if i + 12 > len(self._normals):
+                self._normals, i = self._rng.standard_normal(12 * 256).tolist(), 0
+            self._next_normal = i + 12
+            n0, n1, n2, n3, n4, n5, n6, n7, n8, n9, n10, n11 = self._normals[i:i + 12]
             sa, sg, sba, sbg = self._scales
-            ab, gb = self._ab, self._gb
-            f = [(f[i] + ab[i]) + sa * n[i] for i in range(3)]
-            w = [(w[i] + gb[i]) + sg * n[3 + i] for i in range(3)]
-            self._ab = [ab[i] + sba * n[6 + i] for i in range(3)]
-            self._gb = [gb[i] + sbg * n[9 + i] for i in range(3)]
-        return (np.array([min(max(v, -ra), ra) for v in f]), np.array([min(max(v, -rg), rg) for v in w]))
+            a0, a1, a2 = self._ab
+            g0, g1, g2 = self._gb
+            f0, f1, f2 = (f0 + a0) + sa * n0, (f1 + a1) + sa * n1, (f2 + a2) + sa * n2
+            w0, w1, w2 = (w0 + g0) + sg * n3, (w1 + g1) + sg * n4, (w2 + g2) + sg * n5
+            self._ab = [a0 + sba * n6, a1 + sba * n7, a2 + sba * n8]
+            self._gb = [g0 + sbg * n9, g1 + sbg * n10, g2 + sbg * n11]
+        return (np.array((-ra if f0 < -ra else ra if f0 > ra else f0, -ra if f1 < -ra else ra if f1 > ra else f1,
+                          -ra if f2 < -ra else ra if f2 > ra else f2)),
+                np.array((-rg if w0 < -rg else rg if w0 > rg else w0, -rg if w1 < -rg else rg if w1 > rg else w1,
+                          -rg if w2 < -rg else rg if w2 > rg else w2)))
 
     def update(self, t: float, kin: HookKinematics) -> ImuSample | None:
         """Sample if one is due at time ``t`` (s); returns the (delayed, faulted) output or ``None``."""
@@ -169,15 +174,16 @@ class HookImu:
     def update_ideal(self, t: float, f: list, w: list) -> ImuSample | None:
         """:meth:`update` from the noise-free reading at ``t`` (specific force f, rate w: lists of 3 floats,
         hook frame at the mount) — e.g. the compiled plant's, which computes it with the physics."""
-        if t + 1e-9 < self.next_sample_time():
+        t_k = self._k / self.rate  # next_sample_time()
+        if t + 1e-9 < t_k:
             return None
-        t_k = self.next_sample_time()
         self._k += 1
         f, w = self._measure_ideal(f, w)
-        self._buffer.append((t_k, f, w))
-        if len(self._buffer) <= self.latency_samples:
+        buffer = self._buffer
+        buffer.append((t_k, f, w))
+        if len(buffer) <= self.latency_samples:
             return None  # the first outputs are still in the pipeline
-        t_meas, f_out, w_out = self._buffer.popleft()
+        t_meas, f_out, w_out = buffer.popleft()
         sample: ImuSample | None = ImuSample(stamp=t_k, measured_at=t_meas, accel=f_out, gyro=w_out)
         for fault in self.faults:
             if sample is None:
@@ -212,10 +218,13 @@ class Encoder:
 
     def read(self, t: float, position: float) -> EncoderReading:
         pos = self.quantize(position)
-        reading = EncoderReading(pos, 0.0)
-        for fault in self.faults:
-            reading = fault.apply(t, reading)
-        if self._last is not None and t > self._last[0]:
-            reading = EncoderReading(reading.position, (reading.position - self._last[1]) / (t - self._last[0]))
-        self._last = (t, reading.position)
-        return reading
+        last, velocity = self._last, 0.0
+        if self.faults:
+            reading = EncoderReading(pos, 0.0)
+            for fault in self.faults:
+                reading = fault.apply(t, reading)
+            pos, velocity = reading.position, reading.velocity
+        if last is not None and t > last[0]:
+            velocity = (pos - last[1]) / (t - last[0])
+        self._last = (t, pos)
+        return EncoderReading(pos, velocity)

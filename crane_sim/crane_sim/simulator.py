@@ -67,9 +67,10 @@ class SimConfig:
     #: of control_period)
     command_latency: float = 0.0
 
-    def validate(self) -> Crane:
-        """Raise ValueError naming the first invalid field; returns the loaded crane."""
-        crane = load_crane(self.crane)
+    def validate(self, crane: Crane | None = None) -> Crane:
+        """Raise ValueError naming the first invalid field; returns the loaded crane. ``crane``: the description
+        ``load_crane(self.crane)`` gives, already loaded by the caller (a sweep parses each crane once)."""
+        crane = load_crane(self.crane) if crane is None else crane
         resolve_model(crane, self.model)
         for name in ("physics_dt", "control_period", "encoder_resolution"):
             v = getattr(self, name)
@@ -131,9 +132,10 @@ class CraneSimulator:
     #: reference the tests compare it with)
     fast_imu: bool = True
 
-    def __init__(self, config: SimConfig) -> None:
+    def __init__(self, config: SimConfig, crane: Crane | None = None) -> None:
+        """``crane``: ``load_crane(config.crane)`` when the caller has it already (:meth:`SimConfig.validate`)."""
         self.config = config
-        self.crane = config.validate()
+        self.crane = config.validate(crane)
         self.model_name = resolve_model(self.crane, config.model)
         self.steps_per_control = int(round(config.control_period / config.physics_dt))
         self.reset()
@@ -328,6 +330,10 @@ class CraneSimulator:
         return StepOutput(imu=out, end_stop_hits=self._check_end_stops())
 
     def _check_end_stops(self) -> tuple[str, ...]:
+        if not self._contact:  # mostly every axis is well inside its travel: no contact to look at
+            q = self.plant.q.tolist()
+            if all(e.position_min <= q[e.index] <= e.position_max for e in self.plant.end_stops):
+                return ()
         now = set(self.plant.in_contact())
         new = tuple(sorted(now - self._contact))
         self._contact = now
@@ -395,7 +401,8 @@ class CraneSimulator:
         return s
 
     def joints(self) -> dict[str, EncoderReading]:
-        return {a: self.encoders[a].read(self.t, self._axis_state(a).position) for a in self.axes}
+        q, t, index = self.plant.q.tolist(), self.t, self.plant.model.axis_index
+        return {a: self.encoders[a].read(t, q[index(a)]) for a in self.axes}
 
     def imu_covariances(self) -> tuple[float, float]:
         return self.imu.covariances()

@@ -131,3 +131,25 @@ def test_force_hook_steps_compiled_equal_the_numpy_step(crane, mode, command, ex
     assert np.max(np.abs(np.array([s.accel for s in sa]) - np.array([s.accel for s in sb]))) <= 1e-9
     assert np.max(np.abs(xa - calm)) > 1e-3  # the disturbance changed the motion
     assert sim.plant.force_hooks
+
+
+def test_stepper_reused_across_changing_inputs_equals_a_fresh_one():
+    """ScalarStepper keeps the modes, time constants, limits and chunks of the last period in its C buffers and
+    rewrites them only when they change: a stepper reused over periods whose mode, drive parameters and IMU
+    chunks change gives bit-identically what a new stepper per period gives."""
+    from crane_sim.cbackend import ScalarStepper
+
+    m = make_model("hoang_lab", "planar")
+    periods = [("force", 3.0, 0.0, 0.0, [5, 5, 5, 5]), ("force", -1.0, 0.0, 0.0, [5, 5, 5, 5]),
+               ("acceleration", 0.5, 0.0, 0.0, [3, 7, 10]), ("velocity", 0.4, 0.2, 0.0, [3, 7, 10]),
+               ("drive", 0.3, 0.1, 1.5, [20]), ("drive", 0.3, 0.05, 1.5, [20]), ("force", 0.0, 0.0, 0.0, [4, 16])]
+    reused = ScalarStepper(m.compiled, m.pvec, ["trolley"])
+    q, qd = np.array([0.5, 0.02]), np.zeros(2)
+    for mode, value, tau, amax, chunks in periods:
+        args = (q, qd, chunks, 1e-3, [mode], [value], [tau], [amax], None, (0.0, 0.0, 0.02), 9.81)
+        a = reused.advance_sampled(*args)
+        b = ScalarStepper(m.compiled, m.pvec, ["trolley"]).advance_sampled(*args)
+        for x, y in zip(a, b):
+            assert x == y if isinstance(x, dict) else np.array_equal(x, y)
+        q, qd = a[0], a[1]
+    assert abs(q[1]) > 1e-3  # the inputs swung the load

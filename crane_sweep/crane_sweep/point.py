@@ -246,7 +246,7 @@ def _simulate(spec: PointSpec) -> PointResult:
                     rope_length=actual, imu_noise=bool(spec.imu_noise), seed=seed,
                     initial_sway_x=spec.initial_sway_x, wind_force=tuple(float(v) for v in spec.wind_force),
                     wind_turbulence_std=spec.wind_turbulence_std)
-    sim = CraneSimulator(cfg)
+    sim = CraneSimulator(cfg, crane)
     start = float(sim.truth()["trolley"]) if spec.start is None else float(spec.start)
     goal = start + spec.distance
     p = plan(PlanRequest(method=spec.method, goal={"trolley": goal}, start={"trolley": start}, rope_length=design,
@@ -261,7 +261,7 @@ def _simulate(spec: PointSpec) -> PointResult:
     changes = {"wind_gusts": gusts, "imu_dropout": dropout_windows(spec.imu_dropout_fraction, duration, seed)}
     if any(changes.values()) or sim_crane is not crane or spec.start is not None:
         sim.config = dataclasses.replace(cfg, **changes)
-        sim.config.validate()
+        sim.config.validate(crane)
         sim.crane = sim_crane
         sim.reset({"trolley": start} if spec.start is not None else None)
     ctl = Controller(crane, ControllerConfig(law=spec.law, control_period=spec.control_period, rope_length=design))
