@@ -2,7 +2,8 @@
 controller_node) plus the recorder — one scenario run, sim seconds per wall second of the executed move, and the
 wall time of the whole run (process start-up, planning, recording, shutdown).
 
-    ./crane shell -c "python benchmarks/bench_bringup_closed_loop.py [--scenario demo] [--run zvd] [--period 0.04]"
+    ./crane shell -c "python benchmarks/bench_bringup_closed_loop.py [--scenario demo] [--run zvd] [--period 0.04]
+                      [--controller partial_state]"
 
 Never fails on timing.
 """
@@ -22,10 +23,13 @@ def main() -> None:
     ap.add_argument("--scenario", default="demo")
     ap.add_argument("--run", default="zvd")
     ap.add_argument("--period", type=float, default=0.0, help="override the control period [s]")
+    ap.add_argument("--controller", default="", help="override the run's control law (e.g. partial_state)")
     args = ap.parse_args()
     spec = next(r for r in load_scenario(args.scenario).runs if r.name == args.run)
     if args.period:
         spec = replace(spec, control_period=args.period)
+    if args.controller:
+        spec = replace(spec, controller=args.controller)
     tmp = Path(tempfile.mkdtemp(prefix="bench-loop-"))
     r = run_one(spec, str(tmp / "bag"), domain_for("bench_bringup_closed_loop"), str(tmp / "logs"))
     if not r["ok"]:
@@ -35,7 +39,7 @@ def main() -> None:
     t_move = run.info["move_start"]
     sim_s = float(run.truth.t[-1] - t_move)
     loop_wall = r["loop_wall_s"]
-    print(f"{spec.name} at {spec.control_period * 1000:g} ms: {sim_s:.1f} sim s of closed loop in {loop_wall:.1f} "
+    print(f"{spec.name} ({spec.controller}) at {spec.control_period * 1000:g} ms: {sim_s:.1f} sim s of closed loop in {loop_wall:.1f} "
           f"wall s = {sim_s / loop_wall:.2f}x real time; whole run {r['wall_s']:.1f} s wall "
           f"(start-up, plan, record, stop)")
 

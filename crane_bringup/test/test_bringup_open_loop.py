@@ -15,6 +15,7 @@ from crane_sim.metrics import max_in_window, residual_window, sway_series  # noq
 from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
 
+pytestmark = pytest.mark.dds
 PERIOD = 0.02
 
 

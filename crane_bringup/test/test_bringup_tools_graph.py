@@ -11,7 +11,7 @@ import pytest
 
 pytest.importorskip("rclpy")
 
-pytestmark = [pytest.mark.dds, pytest.mark.realtime]  # nodes on the wall clock
+pytestmark = [pytest.mark.dds, pytest.mark.alone]  # nodes on the wall clock: with nothing beside them
 DT = 0.02  # s
 
 

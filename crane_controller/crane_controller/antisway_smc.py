@@ -26,7 +26,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import signal
 
 from .lqg import LqgDesign
 
@@ -46,6 +45,7 @@ class AntiswaySmcGains:
 def _linear_gain(d: LqgDesign) -> np.ndarray:
     """K, or — when every LQR closed-loop pole is complex — the gain placing the same poles with the fastest
     complex pair split into two real poles of the same magnitude ×(0.9, 1.1) (scipy.signal.place_poles)."""
+    from scipy import signal  # lazy: importing scipy.signal costs a node ~1.5 s of start-up CPU
     p = np.linalg.eigvals(d.Phi - d.Gamma @ d.K)
     if np.any((np.abs(p.imag) < 1e-9) & (np.abs(p) > 1e-6)):
         return d.K

@@ -13,7 +13,7 @@ import pytest
 
 pytest.importorskip("rclpy")
 
-pytestmark = [pytest.mark.dds, pytest.mark.realtime]  # nodes on the wall clock
+pytestmark = [pytest.mark.dds, pytest.mark.alone]  # nodes on the wall clock: with nothing beside them
 CRANE = Path(__file__).resolve().parents[2] / "crane"
 
 SCENARIO = """

@@ -18,7 +18,7 @@ from std_srvs.srv import Trigger  # noqa: E402
 
 from crane_msgs.msg import AxisCommand, CraneState  # noqa: E402
 
-pytestmark = [pytest.mark.dds, pytest.mark.realtime]  # nodes on the wall clock
+pytestmark = [pytest.mark.dds, pytest.mark.alone]  # nodes on the wall clock: with nothing beside them
 CRANE = "industrial_overhead_5t"  # trolley: rated 0.5 m/s, 0.5 m/s²
 CYCLE = 0.04
 BRIDGE = "crane_drive: drive_bridge"

@@ -15,7 +15,7 @@ from sensor_msgs.msg import JointState  # noqa: E402
 
 from crane_msgs.msg import AxisCommand, CraneState  # noqa: E402
 
-pytestmark = [pytest.mark.dds, pytest.mark.realtime]  # nodes on the wall clock
+pytestmark = [pytest.mark.dds, pytest.mark.alone]  # nodes on the wall clock: with nothing beside them
 CRANE = "industrial_overhead_5t"  # trolley max_acceleration 0.5 m/s²
 
 

@@ -21,7 +21,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from filterpy.kalman import ExtendedKalmanFilter
 
 
 @dataclass(frozen=True)
@@ -72,6 +71,10 @@ class QuaternionEKF:
     """Hook attitude from gyro + accelerometer ([imu2020] eqs 18–19)."""
 
     def __init__(self, cfg: QuaternionConfig) -> None:
+        # imported here, not at module level: filterpy.kalman pulls in scipy.stats (~1.7 s of start-up CPU), and
+        # an estimator node running the default pendulum filter never needs it
+        from filterpy.kalman import ExtendedKalmanFilter
+
         self.cfg = cfg
         self.ekf = ExtendedKalmanFilter(dim_x=4, dim_z=3)
         self.rejected = 0

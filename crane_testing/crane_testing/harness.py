@@ -1,8 +1,11 @@
 """Process harness for tests and tools: start node executables as separate processes, wait for topics and
 services, capture logs, stop by PID.
 
-Every process is started through ``./crane run PKG EXE`` (the same path users take), in its own session, with
-``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` and the harness's ``ROS_DOMAIN_ID``. Processes are stopped by PID
+Every process is started as ``./crane run PKG EXE`` would start it (the installed executable, in the workspace's
+environment) in its own session, with ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` and the harness's
+``ROS_DOMAIN_ID``. Inside that environment already (``./crane test``, ``./crane shell``: ``CRANE_ENV_ROOT`` is
+this workspace) the executable is started directly — ``./crane run`` would source the same environment again,
+~0.4 s of CPU per process —, otherwise through ``./crane run``. Processes are stopped by PID
 (SIGINT, then SIGTERM, then SIGKILL) — never by name. A process that died shows its log tail.
 """
 from __future__ import annotations
@@ -58,6 +61,31 @@ def release_domain(domain: int) -> None:
         f.close()
 
 
+COLLECT_DEPTH = 20_000  #: messages a collecting reader keeps between spins (20 s of a 1 kHz wall-clock stream)
+
+
+def _deep(qos: Any) -> Any:
+    """``qos`` (a depth or a QoSProfile) with a KEEP_LAST depth of at least :data:`COLLECT_DEPTH`."""
+    from rclpy.qos import HistoryPolicy, QoSProfile
+
+    if isinstance(qos, int):
+        return max(qos, COLLECT_DEPTH)
+    if isinstance(qos, QoSProfile) and qos.history != HistoryPolicy.KEEP_ALL and qos.depth < COLLECT_DEPTH:
+        return QoSProfile(history=qos.history, depth=COLLECT_DEPTH, reliability=qos.reliability,
+                          durability=qos.durability, deadline=qos.deadline, lifespan=qos.lifespan,
+                          liveliness=qos.liveliness, liveliness_lease_duration=qos.liveliness_lease_duration,
+                          avoid_ros_namespace_conventions=qos.avoid_ros_namespace_conventions)
+    return qos
+
+
+def _launcher(package: str, executable: str) -> list[str]:
+    """The argv prefix that runs ``package``'s ``executable`` like ``./crane run`` does."""
+    path = ROOT / "install" / package / "lib" / package / executable
+    if os.environ.get("CRANE_ENV_ROOT") == str(ROOT) and path.is_file() and os.access(path, os.X_OK):
+        return [str(path)]
+    return [str(CRANE), "run", package, executable]
+
+
 @dataclass
 class Proc:
     name: str
@@ -100,8 +128,8 @@ class Harness:
 
     def start(self, package: str, executable: str, *args: str, params: dict[str, Any] | None = None,
               name: str | None = None, env: dict[str, str] | None = None) -> Proc:
-        """Start ``./crane run package executable args... [--ros-args -p k:=v ...]``."""
-        argv = [str(CRANE), "run", package, executable, *args]
+        """Start ``./crane run package executable args... [--ros-args -p k:=v ...]`` (see the module docstring)."""
+        argv = [*_launcher(package, executable), *args]
         if params:
             argv += ["--ros-args"] + [x for k, v in params.items() for x in ("-p", f"{k}:={_param_text(v)}")]
         name = name or executable
@@ -191,9 +219,14 @@ class RosProbe:
         raise TimeoutError(f"timed out after {timeout_s} s waiting for {what}")
 
     def collect(self, msg_type, topic: str, qos: Any = 10) -> list:
-        """Subscribe and return the list that received messages are appended to."""
+        """Subscribe and return the list that received messages are appended to.
+
+        The reader keeps at least :data:`COLLECT_DEPTH` messages whatever depth is asked for: DDS queues what
+        arrives while this process is busy or starved of CPU (a loaded machine, a lockstep stack running ~10x
+        real time beside it) until the next spin, and a shallow history would silently drop the oldest.
+        """
         box: list = []
-        self.node.create_subscription(msg_type, topic, box.append, qos)
+        self.node.create_subscription(msg_type, topic, box.append, _deep(qos))
         return box
 
     def wait_for_message(self, msg_type, topic: str, timeout_s: float = 10.0, qos: Any = 10):

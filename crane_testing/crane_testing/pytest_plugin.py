@@ -69,13 +69,13 @@ def pytest_make_collect_report(collector):
 def pytest_collection_modifyitems(config, items):
     """Work units for ``./crane test``'s workers (pytest-xdist, ``--dist loadgroup``).
 
-    Every DDS test is in one group, so DDS stacks never run two at a time; any other test stays with its module,
-    so a module-scoped fixture is built once. An explicit ``xdist_group`` mark wins. Without xdist the marks do
-    nothing. (``./crane test`` runs the DDS tests in a phase of their own, one at a time, with nothing beside
-    them; the grouping keeps a user's ``-n 2`` run of everything sane.)
+    Every test stays with its module, so a module-scoped fixture (a DDS stack) is built once and a module's DDS
+    stack never runs beside itself; the tests marked ``alone`` (nodes on the wall clock) are all in one unit, so
+    two of them never run at once. An explicit ``xdist_group`` mark wins. Without xdist the marks do nothing.
+    (``./crane test`` runs the ``alone`` tests in a phase of their own, with nothing beside them.)
     """
     for item in items:
         if item.get_closest_marker("xdist_group") is not None:
             continue
-        group = "dds" if item.get_closest_marker("dds") is not None else item.nodeid.split("::", 1)[0]
+        group = "alone" if item.get_closest_marker("alone") is not None else item.nodeid.split("::", 1)[0]
         item.add_marker(pytest.mark.xdist_group(group))

@@ -14,7 +14,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy  # noqa: E
 from crane_msgs.action import ExecuteMove  # noqa: E402
 from crane_msgs.msg import ControllerStatus, CraneState, SwayEstimate  # noqa: E402
 
-pytestmark = pytest.mark.dds
+pytestmark = [pytest.mark.dds, pytest.mark.alone]  # the sim's cmd_timeout_s (wall clock) is part of the test: with nothing beside it
 CRANE = "hoang_lab"
 DT = 0.02  # s, the lab rig's control period (the demo scenario's)
 PERIOD = 2 * math.pi / math.sqrt(9.81 / 1.2)

@@ -21,7 +21,8 @@ PERIOD = 2 * math.pi / math.sqrt(9.81 / 1.2)
 @pytest.fixture(scope="module")
 def stack(harness, ros):
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-    harness.start("crane_sim", "sim_node", params={"real_time_factor": 0.0, "crane": CRANE, "control_period": 0.01, "seed": 1})
+    harness.start("crane_sim", "sim_node", params={"real_time_factor": 0.0, "crane": CRANE, "control_period": 0.01, "seed": 1,
+                                                   "cmd_timeout_s": 30.0})
     harness.start("crane_estimator", "estimator_node", params={"crane": CRANE, "method": "pendulum"})
     harness.start("crane_planner", "planner_node", params={"crane": CRANE})
     harness.start("crane_controller", "controller_node", params={"crane": CRANE})
@@ -108,7 +109,10 @@ def test_execute_move_plans_completes_and_reports_the_true_residual(ros, stack, 
 
 def test_goal_while_moving_is_rejected_and_cancel_stops_under_control(ros, stack):
     client, status, truth = stack
-    gh = _send(ros, client, ExecuteMove.Goal(method="zvd", goal_trolley=0.2))
+    # a long move (1.5 m, ~4 s of sim): the refused second goal and the cancel travel on the wall clock, and a
+    # short one (0.2 m once) could end before the cancel reached it on a loaded machine
+    start = truth[-1].trolley if truth else 0.0
+    gh = _send(ros, client, ExecuteMove.Goal(method="zvd", goal_trolley=start + 1.5 if start < 2.5 else start - 1.5))
     assert gh.accepted
     ros.spin_until(lambda: status[-1].state == ControllerStatus.STATE_TRACKING, 20, "tracking")
     ros.spin_until(lambda: abs(truth[-1].trolley_velocity) > 0.2, 30, "the trolley moving")

@@ -9,7 +9,7 @@ pytest.importorskip("rclpy")
 
 from crane_msgs.msg import AxisCommand, CraneState, SwayEstimate  # noqa: E402
 
-pytestmark = [pytest.mark.dds, pytest.mark.realtime]  # nodes on the wall clock
+pytestmark = [pytest.mark.dds, pytest.mark.alone]  # nodes on the wall clock: with nothing beside them
 
 
 def _t(msg) -> float:

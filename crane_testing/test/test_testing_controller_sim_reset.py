@@ -20,7 +20,10 @@ def _t(msg) -> float:
 
 
 def test_a_sim_reset_restarts_estimator_and_controller_and_the_loop_steps_on(harness, ros):
-    harness.start("crane_sim", "sim_node", params={"real_time_factor": 0.0, "crane": "hoang_lab", "control_period": 0.02})
+    harness.start("crane_sim", "sim_node", params={"real_time_factor": 0.0, "crane": "hoang_lab", "control_period": 0.02,
+                                                   "cmd_timeout_s": 10.0})
+    # (10 s, not the default 1 s: a node starved of CPU beside other tests is waited for, while the bug this
+    # test guards — one step per timeout after a reset — would still miss the 60 s wait below by far)
     est_proc = harness.start("crane_estimator", "estimator_node", params={"crane": "hoang_lab"})
     ros.spin_until(lambda: ros.node.count_publishers("/crane/sway") > 0, 60, "the estimator")
     harness.start("crane_controller", "controller_node", params={"crane": "hoang_lab", "control_period": 0.02})

@@ -12,7 +12,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy  # noqa: E
 from crane_msgs.action import ExecuteMove  # noqa: E402
 from crane_msgs.msg import ControllerStatus, CraneState, SwayEstimate  # noqa: E402
 
-pytestmark = pytest.mark.dds
+pytestmark = [pytest.mark.dds, pytest.mark.alone]  # the sim's cmd_timeout_s (wall clock) is part of the test: with nothing beside it
 SWAY_TIMEOUT = 0.3
 A_MAX = 1.0  # hoang_lab trolley max_acceleration
 HALF_PERIOD = math.pi / math.sqrt(9.81 / 1.2)  # hoang_lab's 1.2 m rope: the ZV stop's extra time

@@ -53,7 +53,7 @@ def test_scripted_operator_session_through_the_nodes(harness, ros, tmp_path):
     status = ros.collect(ControllerStatus, "/crane/controller/status", QOS)
     joy = ros.collect(Joy, "/crane/joy", QOS)
     client = ActionClient(ros.node, ExecuteMove, "/crane/execute_move")
-    harness.start("crane_sim", "sim_node", params={"real_time_factor": 0.0, "crane": "hoang_lab"})
+    harness.start("crane_sim", "sim_node", params={"real_time_factor": 0.0, "crane": "hoang_lab", "cmd_timeout_s": 30.0})
     harness.start("crane_estimator", "estimator_node", params={"crane": "hoang_lab"})
     ctl = harness.start("crane_controller", "controller_node",
                         params={"crane": "hoang_lab", "manual_shaper": "zvd", "operator_script": str(script)})

@@ -12,7 +12,7 @@ from sensor_msgs.msg import Joy  # noqa: E402
 
 from crane_msgs.msg import ControllerStatus, CraneState  # noqa: E402
 
-pytestmark = [pytest.mark.dds, pytest.mark.realtime]  # nodes on the wall clock
+pytestmark = [pytest.mark.dds, pytest.mark.alone]  # nodes on the wall clock: with nothing beside them
 QOS = QoSProfile(depth=2000, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 

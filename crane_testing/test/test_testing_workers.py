@@ -1,5 +1,6 @@
-"""./crane test's work units on pytest-xdist workers: every DDS test in one unit (two DDS stacks never run at
-once, so their timing checks see the load of one stack), every other test with its module."""
+"""./crane test's work units on pytest-xdist workers: every test stays with its module (a module's DDS stack is
+built once and never runs beside itself), and the `alone` tests (wall-clock nodes) are all in one unit, so two
+of them never run at once."""
 import json
 import os
 import subprocess
@@ -16,10 +17,10 @@ MODULE = textwrap.dedent("""
                                  "t0": time.monotonic()}}) + "\\n")
         time.sleep(0.2)
 
-    @pytest.mark.dds
+    @pytest.mark.alone
     @pytest.mark.parametrize("k", range(3))
-    def test_dds_{m}(k):
-        _log("dds_{m}_%d" % k)
+    def test_alone_{m}(k):
+        _log("alone_{m}_%d" % k)
 
     @pytest.mark.parametrize("k", range(3))
     def test_lib_{m}(k):
@@ -27,10 +28,10 @@ MODULE = textwrap.dedent("""
 """)
 
 
-def test_dds_tests_share_one_worker_and_modules_stay_whole(tmp_path):
+def test_alone_tests_share_one_worker_and_modules_stay_whole(tmp_path):
     for m in "abc":
         (tmp_path / f"test_inner_{m}.py").write_text(MODULE.format(m=m))
-    (tmp_path / "pytest.ini").write_text("[pytest]\nmarkers =\n    dds: dds\n")
+    (tmp_path / "pytest.ini").write_text("[pytest]\nmarkers =\n    alone: alone\n")
     log = tmp_path / "who.jsonl"
     env = {**os.environ, "WHO_RAN": str(log)}
     env.pop("CI", None)
@@ -40,8 +41,8 @@ def test_dds_tests_share_one_worker_and_modules_stay_whole(tmp_path):
     assert run.returncode == 0, run.stdout + run.stderr
     rows = [json.loads(line) for line in log.read_text().splitlines()]
     assert len(rows) == 18
-    dds_workers = {r["worker"] for r in rows if r["test"].startswith("dds")}
-    assert len(dds_workers) == 1 and dds_workers != {"main"}, dds_workers
+    alone_workers = {r["worker"] for r in rows if r["test"].startswith("alone")}
+    assert len(alone_workers) == 1 and alone_workers != {"main"}, alone_workers
     for m in "abc":
         lib = {r["worker"] for r in rows if r["test"].startswith(f"lib_{m}")}
         assert len(lib) == 1, (m, lib)

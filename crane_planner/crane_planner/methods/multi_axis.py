@@ -21,7 +21,6 @@ from dataclasses import replace
 
 import numpy as np
 from crane_description import Crane
-from scipy.optimize import brentq
 
 from .. import pendulum
 from ..plan import AxisTrajectory, Plan, PlanningError
@@ -136,6 +135,8 @@ def _hoisting_travel(request: PlanRequest, dist: float, v: float, acc: float, le
     hi = t_nom + 1.0
     while f(hi) < 0:
         hi *= 2.0
+    from scipy.optimize import brentq  # lazy: scipy.optimize costs a node ~0.8 s of start-up CPU
+
     t_dec = brentq(f, 0.0, hi, xtol=1e-12) if f(0.0) < 0 else 0.0
     profile = build(t_dec)
     if shaped:

@@ -33,8 +33,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import sparse
-from scipy.optimize import linprog
 
 from crane_description import Crane
 
@@ -104,6 +102,8 @@ def _phase_rows(w: float, h: float, n: int) -> tuple[np.ndarray, np.ndarray]:
 def _feasible(n: int, h: float, distance: float, v_max: float, a_max: float,
               omegas: np.ndarray, band: BandConstraint | None = None) -> np.ndarray | None:
     """Solve the feasibility LP for N = n intervals of length h; accelerations or None if infeasible."""
+    from scipy import sparse  # lazy: scipy.optimize costs a node ~0.8 s of start-up CPU
+    from scipy.optimize import linprog
     if n < 2:
         return None
     nv = n - 1  # v_1 .. v_{n-1}
