@@ -124,8 +124,10 @@ class Estimator:
         if not math.isfinite(stamp) or not all(math.isfinite(float(p)) for p in positions):
             self.counts["joints_non_finite"] += 1
             return
-        self._pending.append((stamp, list(names), [float(p) for p in positions]))
-        self._pending.sort(key=lambda r: r[0])
+        pending = self._pending
+        pending.append((stamp, list(names), [float(p) for p in positions]))
+        if len(pending) > 1 and stamp < pending[-2][0]:  # mostly in stamp order already (a stable sort)
+            pending.sort(key=lambda r: r[0])
 
     def _apply_joints(self, t: float) -> None:
         while self._pending and self._pending[0][0] <= t + 1e-9:
@@ -249,30 +251,33 @@ class Estimator:
         hoist = tr.axes["hoist"].ready
         rows, qps, keep, gaps = [], [], [], []
         t_prev, last_dt, last_l, qp = self.t, None, None, 0
+        q_cache, q_ptr = p._q_cache, p._q_ptr  # cleared in place, never replaced
+        length, rate = p.rope_length, p.rope_rate  # p's, kept in step with it
         for j in range(i, len(S)):
             s = S[j]
             t_meas = s - lat
             if j > i:
                 if due <= t_meas + 1e-9 or not s > S[j - 1]:
                     break  # a joint reading falls due (or a stamp repeats): the next run or imu() takes it
-                rope = tr.rope(t_meas) if hoist else None
-                if rope is not None and rope[0] > 0.05:
-                    p.rope_length, p.rope_rate = rope
+                if hoist:
+                    rope = tr.rope(t_meas)
+                    if rope is not None and rope[0] > 0.05:
+                        p.rope_length, p.rope_rate = length, rate = rope
             dt = t_meas - t_prev
             gaps.append(dt > timeout)
             dt = min(dt, 1.0)
-            if dt != last_dt or p.rope_length != last_l:  # else the same Q (consecutive steps mostly agree)
-                last_dt, last_l, qp = dt, p.rope_length, 0
+            if dt != last_dt or length != last_l:  # else the same Q (consecutive steps mostly agree)
+                last_dt, last_l, qp = dt, length, 0
                 if dt > 0.0:
-                    key = (round(dt * 1e9), p.rope_length)
-                    Q = p._q_cache.get(key)
+                    key = (round(dt * 1e9), length)
+                    Q = q_cache.get(key)
                     if Q is None:
                         Q = p._process_noise(dt)
                     keep.append(Q)
-                    qp = p._q_ptr[key]
+                    qp = q_ptr[key]
             qps.append(qp)
             g, f = Gl[j], Al[j]
-            rows += (dt, a0, a1, g[1], g[0], f[0], f[1], gv, av, s - t_meas, p.rope_length, p.rope_rate)
+            rows += (dt, a0, a1, g[1], g[0], f[0], f[1], gv, av, s - t_meas, length, rate)
             t_prev = t_meas
         m, bad, self.nis_sum, rejected, nis, ang, rate, cov = pendulum_c.steps(p, rows, qps, cfg.max_angle_rad,
                                                                                  self.nis_sum)

@@ -96,7 +96,7 @@ class PendulumConfig:
 def hook_covariance(ax: float, bx: float, cx: float, ay: float, by: float, cy: float) -> np.ndarray:
     """The 4x4 covariance of [sway_x, sway_y, sway_x_rate, sway_y_rate] from each plane's angle variance a,
     rate variance b and angle–rate covariance c (the planes are independent)."""
-    return np.array([[ax, 0.0, cx, 0.0], [0.0, ay, 0.0, cy], [cx, 0.0, bx, 0.0], [0.0, cy, 0.0, by]])
+    return np.array((ax, 0.0, cx, 0.0, 0.0, ay, 0.0, cy, cx, 0.0, bx, 0.0, 0.0, cy, 0.0, by)).reshape(4, 4)
 
 
 class PendulumEKF:

@@ -190,3 +190,30 @@ def test_tracker_floats_equal_the_numpy_form(monkeypatch):
     a, b = runs[True], runs[False]
     assert np.max(np.abs(a[:, 2])) > 0.3  # the acceleration is tracked (0.4 m/s²)
     assert np.all(np.abs(a - b) <= 1e-9 * np.maximum(1.0, np.abs(b)))
+
+
+def test_joint_readings_out_of_stamp_order_are_applied_in_stamp_order():
+    """Estimator.joints keeps its pending readings sorted by stamp (re-sorting only when one arrives older than
+    the newest waiting): readings handed over in pairs swapped (and one repeated stamp) give exactly the
+    estimates of the readings handed over in order."""
+    crane = load("hoang_lab")
+    imu, joints = _swing(crane, seconds=4.0)
+    swapped = list(joints)
+    for k in range(0, len(swapped) - 1, 2):
+        swapped[k], swapped[k + 1] = swapped[k + 1], swapped[k]
+    swapped.insert(10, (swapped[10][0], swapped[10][1], [p + 1e-4 for p in swapped[10][2]]))
+    inorder = sorted(swapped, key=lambda r: r[0])  # the stable order the estimator applies them in
+
+    def run(readings):
+        est = Estimator(config_for_crane(crane))
+        out, j = [], 0
+        for t, f, gy in imu:
+            while j < len(readings) and readings[j][0] <= t + 0.05:  # up to 2.5 readings ahead of the sample
+                est.joints(*readings[j])
+                j += 1
+            e = est.imu(t, f, gy, crane.imu.frame_id)
+            out.append(None if e is None else (e.sway.tolist(), e.rate.tolist()))
+        return out, est.tracker.axes["trolley"]._x
+
+    a, b = run(swapped), run(inorder)
+    assert a == b and sum(e is not None for e in a[0]) > 500

@@ -32,9 +32,11 @@ class EstimatorSway:
     def __call__(self, sim, imu, joints) -> dict[str, Sway]:
         self.est.joints(sim.t, list(joints), [j.position for j in joints.values()])
         if self.batch:
-            e = self.est.imu_batch(*zip(*((s.stamp, s.accel, s.gyro) for s in imu)), self.frame) if imu else None
-            if e is not None:
-                self.last = e
+            if imu:
+                e = self.est.imu_batch([s.stamp for s in imu], [s.accel for s in imu], [s.gyro for s in imu],
+                                       self.frame)
+                if e is not None:
+                    self.last = e
         else:
             for s in imu:
                 e = self.est.imu(s.stamp, s.accel, s.gyro, self.frame)
