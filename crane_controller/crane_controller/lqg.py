@@ -26,7 +26,7 @@ feedback's own commands, so the feedback never throws the load it cannot see).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from scipy.linalg import expm, solve_discrete_are
@@ -41,17 +41,35 @@ class LqgWeights:
     """Bryson-style scales (the deviation that costs as much as the input scale)."""
 
     position: float = 0.02  #: m
-    velocity: float = 0.0  #: m/s (0 = the axis's max_velocity: the speed deviation is what damps the sway)
+    #: m/s (0 = the axis's max_velocity: the speed deviation is what damps the sway; with ``velocity_swing`` the
+    #: swing-equivalent speed sway·g/ω — a speed step of that size starts a swing of the ``sway`` scale)
+    velocity: float = 0.0
+    velocity_swing: bool = False
     #: rad, hook angle deviation of the first mode (0 = 0.5° on force drives, 0.1° on velocity drives: the speed
     #: command buys less damping per unit of input cost; both give ζ ≈ 0.3–0.5 on the seed cranes)
     sway: float = 0.0
-    mode2: float = 0.1  #: relative sway cost of a double pendulum's second (hook-load) mode
+    #: relative sway cost of a double pendulum's second (hook-load) mode. 0.1 left it at ζ ≈ 0.01 (6.5 rad/s,
+    #: industrial_overhead_5t at 40 ms): a gust's hook-load swing rang for minutes (1.7° open loop, 0.2–0.33° at
+    #: later releases with feedback); 5 gives ζ ≈ 0.07 with ~40 % more peak command per unit of swing, still
+    #: stable with two control periods of unmodelled dead time (30, ζ ≈ 0.17, amplified the EKF's noise: worse)
+    mode2: float = 2.0
     input_fraction: float = 0.25  #: input scale as a fraction of max_velocity (velocity) / max_acceleration (force)
     #: Kalman filter: std of the unknown acceleration of the load (a gust), m/s², and of the drive's error
     load_acceleration: float = 0.5
     drive_error_fraction: float = 0.02
     #: measurement noise std: encoder position m, speed m/s, sway rad, sway rate rad/s
     noise: tuple[float, float, float, float] = (1e-4, 2e-3, math.radians(0.05), math.radians(0.2))
+    #: operator mode (MANUAL, :meth:`for_operator`): the operator commands a speed, so the deviation costs speed
+    #: (at the swing-equivalent scale) and hardly position (``operator_position`` m)
+    operator_position: float = 1.0
+
+    def for_operator(self) -> LqgWeights:
+        """The weights of operator mode: a gust pushes the load and the feedback has to let the trolley run with
+        it to catch it; pulling the trolley back to the shaped reference's position afterwards (``position``
+        0.02 m) is a second move that swings the load again (hoang_lab: 68 mm back within the shaped stop left
+        0.25° at its end). An operator drives by speed, so the speed deviation is what is held; the position
+        deviation left when the reference comes to rest is accepted (:meth:`LqgAxis.accept_position`)."""
+        return replace(self, position=self.operator_position, velocity=0.0, velocity_swing=True)
 
 
 @dataclass(frozen=True)
@@ -186,7 +204,8 @@ def design(crane, axis: str, rope_length: float, command: str, dt: float, latenc
     sway = weights.sway or math.radians(0.5 if plant.input == "acceleration" else 0.1)
     Q = np.zeros((N, N))
     Q[0, 0] = 1 / weights.position**2
-    Q[1, 1] = 1 / (weights.velocity or lim.max_velocity) ** 2
+    v_scale = weights.velocity or (sway * crane.gravity / w if weights.velocity_swing else lim.max_velocity)
+    Q[1, 1] = 1 / v_scale**2
     # sway cost on the modal amplitudes (hook angle of each mode): mode 1 in full, a double pendulum's second
     # (hook-load) mode by ``mode2`` — damping it fast needs more acceleration than the drive has
     Ang = plant.A[2 + na:n, 2:2 + na]  # θ̈ = Ang θ + ...
@@ -239,9 +258,10 @@ class LqgAxis:
         self.z_dev = np.zeros(N)
 
     def _design(self, l: float) -> LqgDesign:
-        key = round(math.log(l) / math.log1p(self.reschedule))
+        self._rope = l
+        key = (round(math.log(l) / math.log1p(self.reschedule)), self.weights)
         if key not in self._cache:
-            l_key = math.exp(key * math.log1p(self.reschedule))
+            l_key = math.exp(key[0] * math.log1p(self.reschedule))
             l_key = min(max(l_key, self.crane.rope.min_length), self.crane.rope.max_length)
             self._cache[key] = design(self.crane, self.axis, l_key, self.command, self.dt, self.latency, self.weights)
         return self._cache[key]
@@ -250,6 +270,19 @@ class LqgAxis:
         """Use the design for the current rope (hoist joint); states carry over."""
         if rope_length and math.isfinite(rope_length) and self.crane.rope.contains(rope_length):
             self.d = self._design(rope_length)
+
+    def use_weights(self, weights: LqgWeights) -> None:
+        """Switch the design's weights (operator mode and back) at the current rope; states carry over (the same
+        model, only the gain and the filter change)."""
+        if weights is not self.weights and weights != self.weights:
+            self.weights = weights
+            self.d = self._design(self._rope)
+
+    def accept_position(self) -> None:
+        """The position deviation becomes the nominal's: the feedback stops where the disturbance left the axis
+        instead of pulling it back (operator mode, when the reference comes to rest)."""
+        self.z_nom[0] += self.z_dev[0]
+        self.z_dev[0] = 0.0
 
     def reset(self, position: float, velocity: float = 0.0) -> None:
         """Nominal at rest (or at ``velocity``) at ``position``, no sway; the deviation keeps what is measured."""

@@ -92,20 +92,29 @@ class ManualMode:
             self._manual.set_stick(t, stick, antisway)
             self._manual_pending = None
             self.reference, self.t_start = hold(pos), t
+            self._operator_lqg = self.cfg.lqg.for_operator()
             for a, L in self.lqg.items():
                 L.rebase(pos[a], 0.0)
             self._nominal_ref, self._nominal_at_rest = self.reference, True
         m = self._manual
         refs, nxt = m.step(t, self.rope_now)
-        for a in m.just_rested:
-            if a in self.lqg:
-                self.lqg[a].rebase(nxt[a].position, 0.0)
+        for a, L in self.lqg.items():
+            # the discrete laws: while the operator's reference moves, the speed-holding design
+            # (LqgWeights.for_operator); once it is at rest the axis is held where the feedback stopped it
+            if a in m.just_rested:
+                L.rebase(nxt[a].position, 0.0)
+                L.accept_position()
+            L.use_weights(self.cfg.lqg if m.rested[a] else self._operator_lqg)
         if m.stick is None and m.at_rest(t):
-            self._end_manual(m.positions())
-            refs = nxt = {a: AxisRef(p) for a, p in m.positions().items()}
+            stop = m.positions()
+            stop.update({a: L.nominal[0] for a, L in self.lqg.items() if a in stop})  # where the axis was accepted
+            self._end_manual(stop)
+            refs = nxt = {a: AxisRef(p) for a, p in stop.items()}
         return refs, nxt
 
     def _end_manual(self, positions: dict[str, float] | None) -> None:
+        for L in self.lqg.values():
+            L.use_weights(self.cfg.lqg)
         if positions is not None:
             self.reference = hold(positions)
             self._start_at_next_update = True
@@ -136,3 +145,5 @@ class ManualMode:
         if self._manual is not None:
             self._manual.hoist_speed = 0.0
         self._manual = None
+        for L in self.lqg.values():
+            L.use_weights(self.cfg.lqg)
