@@ -2,8 +2,15 @@
 controller_node, record) over DDS: every run completes, shaped moves leave at least 10x less residual sway than
 the unshaped trapezoid at the design rope, every bag opens with rosbags and the mcap library with matching
 counts and no lost lockstep state; a node killed mid-run is named, the runner exits non-zero and the partial bag
-is readable."""
+is readable.
+
+estimator_node inside that stack (the zvd run): the estimated hook sway tracks state_truth within 0.2° RMS, the
+SwayEstimate stamps are strictly increasing, there is one estimate per lockstep step and no false IMU silence.
+Regression for a node that lagged behind the simulator under CPU load: joint_states (one per step) ran ahead of
+the still queued IMU samples (four per step), so silence was declared and out-of-order invalid estimates were
+published, and the filter diverged (sway_x −9.5 rad reported valid)."""
 import json
+import math
 import subprocess
 
 import numpy as np
@@ -11,9 +18,9 @@ import pytest
 
 pytest.importorskip("rclpy")
 
-from crane_bringup import bagio  # noqa: E402
+from crane_bringup import bagio, msgdefs  # noqa: E402
 from crane_testing.harness import CRANE, ROOT  # noqa: E402
-from crane_bringup.run_metrics import metrics  # noqa: E402
+from crane_bringup.run_metrics import estimator_error, metrics  # noqa: E402
 from crane_bringup.runs import load_run  # noqa: E402
 
 pytestmark = pytest.mark.dds
@@ -132,9 +139,12 @@ def test_replaying_imu_and_joints_into_a_fresh_estimator_reproduces_the_estimate
     (tmp / "accept.yaml").write_text(SCENARIO)
     spec = next(r for r in load_scenario(tmp / "accept.yaml").runs if r.name == "zvd")
     replay = ros.collect(SwayEstimate, "/crane/sway", 1000)
-    # the player keeps the recorder's receive timing (log time): a loaded recorder received a step's IMU samples
-    # up to a few hundred ms after its joint_states; the replayed estimator waits for them (step_wait_s, 1 s)
-    est = harness.start("crane_estimator", "estimator_node", params={**estimator_params(spec)})
+    # the player keeps the recorder's receive timing (log time; at 4x the replay differed once): a loaded
+    # recorder received a step's IMU samples up to a few hundred ms after its joint_states, and a starved player
+    # or estimator can delay them further; the replayed estimator waits for them (step_wait_s 30 s, not the
+    # default 1 s: a step answered without its samples is the likely cause of a replay that differed from
+    # t = 14.54 s on, once, in CI)
+    est = harness.start("crane_estimator", "estimator_node", params={**estimator_params(spec), "step_wait_s": 30.0})
     ros.spin_until(lambda: ros.node.count_publishers("/crane/sway") > 0, 60, "the estimator")
     player = harness.start("crane_bringup", "play", params={
         "bag": str(bag), "topics": "/crane/hook/imu,/crane/joint_states", "rate": 1.0,
@@ -152,3 +162,42 @@ def test_replaying_imu_and_joints_into_a_fresh_estimator_reproduces_the_estimate
     bad = [(k, d) for k, d in diffs if d > 1e-6]
     assert not bad, f"{len(bad)} of {len(diffs)} estimates differ by more than 1e-6 rad; first at t = " \
         f"{bad[0][0][0] + bad[0][0][1] * 1e-9:.3f} s ({bad[0][1]:.3g}), worst {max(d for _, d in bad):.3g}"
+
+
+def _stamp(msg) -> float:
+    return msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+
+
+@pytest.fixture(scope="module")
+def zvd_estimates(scenario_run):
+    tmp, out = scenario_run
+    assert out.returncode == 0, out.stderr[-3000:]
+    bag = tmp / "bags" / "zvd"
+    sway = [msgdefs.deserialize(m.data, m.msgtype) for m in bagio.iter_messages(bag, ["/crane/sway"])]
+    imu = [msgdefs.deserialize(m.data, m.msgtype) for m in bagio.iter_messages(bag, ["/crane/hook/imu"])]
+    return bag, sway, imu
+
+
+def test_estimated_sway_tracks_the_truth_within_0_2_deg_rms(zvd_estimates):
+    bag, sway, _ = zvd_estimates
+    err = estimator_error(load_run(bag))  # estimate − truth at the estimate stamps, valid estimates only
+    assert math.isfinite(err["est_rms"]) and err["est_rms"] < 0.2, err
+    assert err["est_max"] < 1.0, err
+    assert max(abs(m.sway_x) for m in sway) < 0.5  # rad: the 2 m move swings a few degrees
+
+
+def test_estimates_come_in_stamp_order_once_per_step(zvd_estimates):
+    """The lockstep protocol (docs/architecture.md "Time"): one estimate per step, stamped with the step, in order;
+    no IMU silence is declared (every sample was delivered; only t = 0 precedes the first sample)."""
+    _, sway, imu = zvd_estimates
+    stamps = np.array([_stamp(m) for m in sway])  # in the order published (the recorder's receive order)
+    assert stamps.size > 300
+    steps = np.diff(stamps)
+    assert np.all(steps > 0), f"{int(np.sum(steps <= 0))} stamps not after their predecessor, first at " \
+        f"t = {stamps[1:][steps <= 0][0]:.3f} s"
+    assert np.allclose(steps, steps[0], atol=1e-6), "a step without its estimate, or an extra one"
+    silent = [(round(_stamp(m), 3), m.status) for m in sway if "no imu" in m.status and _stamp(m) > 0.0]
+    assert not silent, f"IMU silence declared although every sample was delivered: {silent[:5]}"
+    imu_keys = {round(_stamp(m), 6) for m in imu}
+    assert {round(s, 6) for s in stamps[1:]} <= imu_keys  # each step ends on an IMU sample (200 Hz, 20 ms)
+    assert sway[-1].valid and sway[-1].status == "ok", sway[-1].status
