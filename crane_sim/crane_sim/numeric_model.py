@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
+from operator import mul
 from typing import Mapping, Union
 
 import numpy as np
@@ -238,9 +239,9 @@ class CraneModel:
         out["rope_length"], out["rope_rate"] = rope
         out["hoist"], out["hoist_velocity"] = rope
         for fe, fJ, keys, polar in ropes:
-            e = [float(v) for v in fe(*args)]
-            J = [float(v) for v in fJ(*args)]
-            ed = [sum([J[k * n + i] * qdl[i] for i in range(n)]) for k in range(3)]
+            e = list(map(float, fe(*args)))
+            J = list(map(float, fJ(*args)))
+            ed = [sum(map(mul, J[k * n:k * n + n], qdl)) for k in range(3)]  # J q', row by row in order
             for (key, rkey), k in zip(keys, (0, 1)):
                 den = e[k] ** 2 + e[2] ** 2
                 out[key] = math.atan2(e[k], -e[2])

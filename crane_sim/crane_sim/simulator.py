@@ -347,7 +347,8 @@ class CraneSimulator:
         dt, t, k, rate = self.config.physics_dt, self.plant.t, self.imu._k, self.imu.rate
         chunks = []
         while steps > 0:
-            n = min(steps, max(1, math.ceil((k / rate - t) / dt - 1e-9)))
+            n = math.ceil((k / rate - t) / dt - 1e-9)  # min(steps, max(1, .)) as comparisons
+            n = steps if n >= steps else (n if n > 1 else 1)
             chunks.append(n)
             steps -= n
             t += n * dt
