@@ -11,7 +11,7 @@ import pytest
 
 pytest.importorskip("rclpy")
 
-pytestmark = [pytest.mark.dds, pytest.mark.alone]  # nodes on the wall clock: with nothing beside them
+pytestmark = pytest.mark.dds  # nodes on the wall clock, but every timing bound is one-sided (load only slows them)
 DT = 0.02  # s
 
 

@@ -8,7 +8,7 @@ import time
 import pytest
 
 pytest.importorskip("rclpy")
-pytestmark = [pytest.mark.dds, pytest.mark.alone]  # nodes on the wall clock: with nothing beside them
+pytestmark = pytest.mark.dds  # nodes on the wall clock, but every timing bound is one-sided (load only slows them)
 
 from crane_msgs.msg import AxisCommand, CraneState  # noqa: E402
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus  # noqa: E402
