@@ -153,3 +153,24 @@ def test_stepper_reused_across_changing_inputs_equals_a_fresh_one():
             assert x == y if isinstance(x, dict) else np.array_equal(x, y)
         q, qd = a[0], a[1]
     assert abs(q[1]) > 1e-3  # the inputs swung the load
+
+
+def test_imu_error_model_on_floats_keeps_nan_readings_as_its_numpy_form():
+    """A NaN state (a diverged plant) gives NaN readings on the float path exactly where the numpy form has them
+    (its clip written as comparisons lets NaN through, as np.clip does), and the bias walks go on alike."""
+    model = make_model("hoang_lab", "planar")
+    spec = imu_spec("Bosch BMI088")
+    a = HookImu(spec, (0.0, 0.0, 0.02), 200.0, 9.81, 1, seed=4)
+    b = HookImu(spec, (0.0, 0.0, 0.02), 200.0, 9.81, 1, seed=4)
+    from crane_sim.sensors import ideal_imu
+
+    nan = 0
+    for q in ([0.1, float("nan")], [0.1, 0.2], [float("nan"), 0.0]):
+        kin = model.hook_kinematics(np.array(q), np.array([0.0, 0.3]), np.array([0.5, -2.0]))
+        fr, wr = a._measure(kin)
+        f0, w0 = ideal_imu(kin, b.offset, b.gravity)
+        ff, wf = b._measure_ideal(f0.tolist(), w0.tolist())
+        assert np.array_equal(fr, ff, equal_nan=True) and np.array_equal(wr, wf, equal_nan=True)
+        nan += int(np.isnan(ff).sum())
+    assert nan >= 3  # the NaN sway angle made the whole specific force NaN
+    assert np.array_equal(a.accel_bias, b.accel_bias) and np.array_equal(a.gyro_bias, b.gyro_bias)
