@@ -92,7 +92,9 @@ class ManualMode:
             self._manual.set_stick(t, stick, antisway)
             self._manual_pending = None
             self.reference, self.t_start = hold(pos), t
-            self._operator_lqg = self.cfg.lqg.for_operator()
+            # lqr: the speed-holding design while the reference moves (antisway_smc keeps the design its surface
+            # was checked on)
+            self._operator_lqg = self.cfg.lqg.for_operator() if self.cfg.law == "lqr" else self.cfg.lqg
             for a, L in self.lqg.items():
                 L.rebase(pos[a], 0.0)
             self._nominal_ref, self._nominal_at_rest = self.reference, True

@@ -96,3 +96,31 @@ def test_use_weights_keeps_the_states_and_accept_position_keeps_the_total():
     assert ax.nominal[0] == pytest.approx(0.3 + dev[0])  # held where the filter has the axis, not at the nominal
     ax.use_weights(lqg.LqgWeights())
     assert np.allclose(ax.d.K, k_plan)
+
+
+def test_manual_lqr_holds_speed_while_moving_and_stops_where_the_trolley_is():
+    """MANUAL with lqr, no plant: the encoder follows the shaped reference but 30 mm ahead after a push; the
+    operator design runs while the reference moves, and at rest the crane is held where the trolley is (the
+    plan weights again), not pulled back to the reference's stop point."""
+    from crane_controller.controller import IDLE, Controller, ControllerConfig
+    from crane_controller.manual import StickInput
+    from crane_controller.types import AxisMeas, Sway
+
+    crane = load("hoang_lab")
+    dt = 0.02
+    ctl = Controller(crane, ControllerConfig(law="lqr", control_period=dt))
+    assert ctl.enter_manual(0.0) == ""
+    L = ctl.lqg["trolley"]
+    x, x_ref, seen_operator = crane.trolley.limits.start_position, None, False
+    for k in range(int(12.0 / dt)):
+        t = k * dt
+        ctl.set_stick(StickInput(trolley=0.5) if t < 1.0 else None)
+        push = 0.03 if t > 0.8 else 0.0
+        ctl.update(t, {"trolley": AxisMeas(x + push, 0.0)}, {"x": Sway(), "y": Sway()})
+        seen_operator |= L.weights == ctl.cfg.lqg.for_operator()
+        if ctl.state == IDLE:
+            break
+        x_ref = ctl._manual.ax["trolley"].xs if ctl._manual is not None else x_ref
+        x = x_ref
+    assert seen_operator and ctl.state == IDLE and L.weights == ctl.cfg.lqg
+    assert ctl.reference.goal["trolley"] == pytest.approx(x + 0.03, abs=2e-3), (ctl.reference.goal, x)
