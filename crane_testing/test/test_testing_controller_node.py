@@ -73,9 +73,21 @@ def test_invalid_trajectory_is_rejected_naming_it(ros, stack, times, positions, 
     assert message in res.result.message, res.result.message
 
 
+def _caught_up(ros, status, truth, n0: int) -> None:
+    """Wait until this process has taken the move's statuses and states up to its end. The stack runs as fast as
+    it can and the result travels on another topic: it can arrive while these readers still hold a queue (a
+    loaded machine once left the end of the move's TRACKING statuses untaken, and the residual window fell
+    mid-move)."""
+    tracking = ControllerStatus.STATE_TRACKING
+    ros.spin_until(lambda: any(s.state == tracking for s in status[n0:]) and status[-1].state != tracking, 20,
+                   "the move's controller statuses (TRACKING, then its end)")
+    ros.spin_until(lambda: truth and _stamp(truth[-1]) >= _stamp(status[-1]), 20, "state_truth up to the move's end")
+
+
 def _run_move(ros, stack, method, goal_trolley):
     client, status, truth = stack
     n0 = len(status)
+    t_sent = _stamp(truth[-1]) if truth else 0.0  # sim time when the goal left (this process may lag the sim)
     fb = []
     fut = client.send_goal_async(ExecuteMove.Goal(method=method, goal_trolley=goal_trolley),
                                  feedback_callback=fb.append)
@@ -83,12 +95,13 @@ def _run_move(ros, stack, method, goal_trolley):
     gh = fut.result()
     assert gh.accepted
     res = _result(ros, gh).result
+    _caught_up(ros, status, truth, n0)
     tracking = [s for s in status[n0:] if s.state == ControllerStatus.STATE_TRACKING]
     assert tracking, f"no TRACKING status among {len(status) - n0} received during the move"
-    t0, t_end = _stamp(tracking[0]), _stamp(tracking[-1])
+    t_end = _stamp(tracking[-1])
     window = [abs(m.sway_x) for m in truth if t_end - 3 * PERIOD - 0.02 <= _stamp(m) <= t_end]
     assert len(window) > 100
-    return res, fb, max(window), t0, t_end
+    return res, fb, max(window), t_sent, t_end
 
 
 @pytest.mark.parametrize("method, goal, tol_deg", [("zvd", 2.0, 0.05), ("trapezoid", 0.5, 0.03)])
@@ -96,12 +109,14 @@ def test_execute_move_plans_completes_and_reports_the_true_residual(ros, stack, 
     """The zvd move leaves almost nothing (the estimator's noise dominates the max); the unshaped trapezoid
     leaves a swing the feedback then damps: the reported residual is the sim's within the estimator accuracy."""
     _, _, truth = stack
-    res, fb, true_residual, t0, t_end = _run_move(ros, stack, method, goal)
+    res, fb, true_residual, t_sent, t_end = _run_move(ros, stack, method, goal)
     assert res.success, res.message
     assert res.final_position_error < 0.005
     assert fb and max(f.feedback.progress for f in fb) == pytest.approx(1.0)
     assert res.residual_sway == pytest.approx(true_residual, abs=math.radians(tol_deg), rel=0.05)
-    assert 0 < res.move_time < t_end - t0
+    # move_time counts from the goal's arrival; planning takes sim time (the loop steps on while the planner
+    # answers: 0.9 s on a loaded machine once), so the bound is the time since the goal was sent
+    assert 0 < res.move_time < t_end - t_sent + 0.02
     assert abs(truth[-1].trolley - goal) < 0.005
     if method == "trapezoid":
         assert math.degrees(true_residual) > 0.3  # a residual worth comparing
