@@ -13,8 +13,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-import yaml
-
 from . import stack
 from .scenario import RunSpec, load_scenario
 
@@ -48,13 +46,10 @@ def processes(scenario: str, run: str = "", record: bool = False, output: str = 
     if spec.estimator != "none":
         procs.append(Process("crane_estimator", "estimator_node", stack.estimator_params(spec), "estimator_node"))
     if spec.operator:
-        from .operator_run import controller_params, recorder_params, script_path, session_end
-        from .operator_scenario import script_rows
+        from .operator_run import controller_params, recorder_params, session_end, write_script
 
-        rows, t_end = script_rows(spec.operator, spec.manual), session_end(spec)
-        script = script_path(bag)
-        script.parent.mkdir(parents=True, exist_ok=True)
-        script.write_text(yaml.safe_dump(rows, sort_keys=False))
+        rows, script = write_script(spec, bag)
+        t_end = session_end(spec)
         controller = controller_params(spec, Path(script).resolve())
         recorder = recorder_params(spec, bag, rows, t_end)
     else:

@@ -27,6 +27,15 @@ def script_path(bag_dir: str) -> Path:
     return bag.with_name(bag.name + ".operator.yaml")
 
 
+def write_script(spec: RunSpec, bag_dir: str) -> tuple[list[dict], Path]:
+    """Write a session's operator script (the rows the controller plays) beside its bag: (rows, path)."""
+    rows = script_rows(spec.operator, spec.manual)
+    script = script_path(bag_dir)
+    script.parent.mkdir(parents=True, exist_ok=True)
+    script.write_text(yaml.safe_dump(rows, sort_keys=False))
+    return rows, script
+
+
 def controller_params(spec: RunSpec, script: Path) -> dict:
     """The controller's parameters of a session: the run's law and the manual-mode settings."""
     m = spec.manual
@@ -89,12 +98,9 @@ def execute(spec: RunSpec, harness, ros, res, startup_timeout_s: float) -> None:
     if spec.estimator != "none":
         _wait(ros, harness, lambda: ros.node.count_publishers("/crane/sway") > 0, startup_timeout_s,
               "its sway publisher", "estimator_node")
-    rows = script_rows(spec.operator, spec.manual)
     t_end = session_end(spec)
+    rows, script = write_script(spec, res.bag)
     rec = start_recorder(ros, harness, spec, recorder_params(spec, res.bag, rows, t_end), startup_timeout_s)
-    script = script_path(res.bag)
-    script.parent.mkdir(parents=True, exist_ok=True)
-    script.write_text(yaml.safe_dump(rows, sort_keys=False))
     res.plan = {"operator_rows": len(rows), "script": str(script), "session_end": t_end}
     harness.start("crane_controller", "controller_node", params=controller_params(spec, script),
                   name="controller_node")
