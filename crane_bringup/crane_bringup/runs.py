@@ -84,7 +84,7 @@ def load_run(path: str | os.PathLike) -> Run:
             cmd.append((_t(msg.header.stamp), {f: getattr(msg, f) for f in CMD_FIELDS}))
             mode = int(msg.mode)
         elif m.topic == names["controller/status"]:
-            if msg.state == 1:  # STATE_TRACKING: the move runs
+            if msg.state == msg.STATE_TRACKING:  # the move runs (the bag's schema carries the constants)
                 tracking.append(_t(msg.header.stamp))
         elif m.topic == names["reference"]:
             pts = msg.trajectory.points
