@@ -17,7 +17,9 @@ RECORD_PARAMS = ParamTable("recorder", "record topics into a rosbag2 directory (
     Param("durability", "auto", "subscription durability: auto (transient_local when every publisher offers "
                                 "it, so latched state is recorded), volatile, transient_local",
           choices=("auto", "volatile", "transient_local")),
-    Param("depth", 1000, "subscription queue depth per topic", min=1),
+    Param("depth", 20000, "subscription queue depth per topic: what DDS holds for the recorder while it is busy "
+                          "(20 s of a 1 kHz IMU); a queue that fills drops its oldest messages (1000 lost IMU "
+                          "samples of a lockstep stack running ~7x real time beside other work)", min=1),
     Param("discovery_period_s", 0.2, "how often new topics are looked for", unit="s", min=0.0,
           min_inclusive=False),
     Param("run_info", "", "JSON object stored in the bag (MCAP metadata 'crane_run' and custom_data): scenario, "
