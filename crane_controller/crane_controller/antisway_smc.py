@@ -45,7 +45,7 @@ class AntiswaySmcGains:
 def _linear_gain(d: LqgDesign) -> np.ndarray:
     """K, or — when every LQR closed-loop pole is complex — the gain placing the same poles with the fastest
     complex pair split into two real poles of the same magnitude ×(0.9, 1.1) (scipy.signal.place_poles)."""
-    from scipy import signal  # lazy: importing scipy.signal costs a node ~1.5 s of start-up CPU
+    from scipy import signal  # lazy: importing scipy.signal costs a node ~1 s of start-up CPU
     p = np.linalg.eigvals(d.Phi - d.Gamma @ d.K)
     if np.any((np.abs(p.imag) < 1e-9) & (np.abs(p) > 1e-6)):
         return d.K

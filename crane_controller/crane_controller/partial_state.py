@@ -35,7 +35,7 @@ NOTCH_DAMPING = 0.8  #: ζd of [imu2020] eq. 26
 
 def butterworth_poles(omega_d: float, order: int = 3) -> np.ndarray:
     """Poles of the order-``order`` Butterworth filter with cut-off ω_d (scipy.signal.buttap, scaled)."""
-    from scipy import signal  # lazy: importing scipy.signal costs a node ~1.5 s of start-up CPU
+    from scipy import signal  # lazy: importing scipy.signal costs a node ~1 s of start-up CPU
     if not omega_d > 0:
         raise ValueError(f"omega_d: must be > 0 rad/s, got {omega_d!r}")
     _, p, _ = signal.buttap(order)
@@ -78,7 +78,7 @@ class PartialStateGains:
 def design1(model: LinearModel, omega_d: float) -> PartialStateGains:
     """Design 1: full-state pole placement on the reduced (mode-1) model. A single pendulum is its own
     reduced model."""
-    from scipy import signal  # lazy: importing scipy.signal costs a node ~1.5 s of start-up CPU
+    from scipy import signal  # lazy: importing scipy.signal costs a node ~1 s of start-up CPU
     red = model if model.A.shape[0] == 3 else reduced_mode1(model)
     res = signal.place_poles(red.A, red.B, butterworth_poles(omega_d))
     K = np.asarray(res.gain_matrix).ravel()
@@ -115,7 +115,7 @@ def design2(model: LinearModel, omega_d: float, notch: Notch | None = None) -> P
 def closed_loop_matrix(model: LinearModel, gains: PartialStateGains, position_gain: float = 0.0) -> np.ndarray:
     """State matrix of plant + law (+ notch states, + trolley position when ``position_gain`` > 0, with
     v_sp = −position_gain·x)."""
-    from scipy import signal  # lazy: importing scipy.signal costs a node ~1.5 s of start-up CPU
+    from scipy import signal  # lazy: importing scipy.signal costs a node ~1 s of start-up CPU
     A, B = model.A, model.B
     n = A.shape[0]
     C = model.measured()
@@ -153,7 +153,7 @@ class DiscreteNotch:
     """The notch discretised for the control period (scipy.signal.cont2discrete, bilinear), as a biquad."""
 
     def __init__(self, notch: Notch | None, dt: float) -> None:
-        from scipy import signal  # lazy: importing scipy.signal costs a node ~1.5 s of start-up CPU
+        from scipy import signal  # lazy: importing scipy.signal costs a node ~1 s of start-up CPU
         self.passthrough = notch is None
         if notch is not None:
             num, den = notch.tf()

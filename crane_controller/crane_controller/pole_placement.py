@@ -77,7 +77,7 @@ def reduced_model(crane, rope_length: float | None = None) -> tuple[np.ndarray, 
 def design(crane, direction: tuple[float, float], rope_length: float | None = None,
            poles=PAPER_POLES) -> RankOneGains:
     """Gains for travel along ``direction`` (trolley, bridge components; normalised here)."""
-    from scipy import signal  # lazy: importing scipy.signal costs a node ~1.5 s of start-up CPU
+    from scipy import signal  # lazy: importing scipy.signal costs a node ~1 s of start-up CPU
     d = np.asarray(direction, float)
     if not (d.shape == (2,) and np.all(np.isfinite(d)) and np.linalg.norm(d) > 0):
         raise ValueError(f"direction: needs a non-zero (trolley, bridge) vector, got {direction!r}")

@@ -83,7 +83,7 @@ def predicted_sway(t: np.ndarray, accel: np.ndarray, rope_length: float, gravity
     over [t_k, t_k+1) (the planner's convention, each sample is the interval's acceleration: the exact sway of
     the plan, which the force feedforward needs; the linear form ramps every step over one sample and lags the
     sway by about half a sample)."""
-    from scipy import signal  # lazy: importing scipy.signal costs a node ~1.5 s of start-up CPU
+    from scipy import signal  # lazy: importing scipy.signal costs a node ~1 s of start-up CPU
     if len(t) < 2 or not np.any(accel):
         return np.zeros_like(t), np.zeros_like(t)
     sys = signal.StateSpace([[0.0, 1.0], [-gravity / rope_length, 0.0]], [[0.0], [-1.0 / rope_length]],

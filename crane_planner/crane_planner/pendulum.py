@@ -141,7 +141,7 @@ def sway_response(t: np.ndarray, accel: np.ndarray, omega: float, gravity: float
                   initial: tuple[float, float] = (0.0, 0.0)) -> tuple[np.ndarray, np.ndarray]:
     """(θ, θ') on a uniform grid ``t`` for sampled acceleration ``accel`` held constant over each sample
     interval (zero-order hold, exact per interval; the discretisation the plant's drives apply)."""
-    from scipy import signal  # lazy: importing scipy.signal costs a node ~1.5 s of start-up CPU
+    from scipy import signal  # lazy: importing scipy.signal costs a node ~1 s of start-up CPU
     t = np.asarray(t, dtype=float)
     a = np.asarray(accel, dtype=float)
     dt = float(t[1] - t[0])

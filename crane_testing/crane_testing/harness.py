@@ -10,6 +10,7 @@ this workspace) the executable is started directly — ``./crane run`` would sou
 """
 from __future__ import annotations
 
+import copy
 import os
 import signal
 import subprocess
@@ -71,10 +72,8 @@ def _deep(qos: Any) -> Any:
     if isinstance(qos, int):
         return max(qos, COLLECT_DEPTH)
     if isinstance(qos, QoSProfile) and qos.history != HistoryPolicy.KEEP_ALL and qos.depth < COLLECT_DEPTH:
-        return QoSProfile(history=qos.history, depth=COLLECT_DEPTH, reliability=qos.reliability,
-                          durability=qos.durability, deadline=qos.deadline, lifespan=qos.lifespan,
-                          liveliness=qos.liveliness, liveliness_lease_duration=qos.liveliness_lease_duration,
-                          avoid_ros_namespace_conventions=qos.avoid_ros_namespace_conventions)
+        qos = copy.copy(qos)
+        qos.depth = COLLECT_DEPTH
     return qos
 
 
@@ -275,6 +274,21 @@ class RosProbe:
                 raise TimeoutError((harness.report() if harness else "") or "the controller never said ready "
                                    f"(last status: {statuses[-1] if statuses else 'none'})") from None
         return client
+
+    def wait_move_taken(self, status: list, truth: list, since: int, timeout_s: float = 20.0) -> None:
+        """Wait until this probe has taken a move's controller statuses (``status[since:]``: TRACKING, then a
+        status after it) and ``truth`` (state_truth) up to that last status. A lockstep stack runs as fast as it
+        can and the execute_move result travels on its own topic, so it can come while these readers still hold
+        a queue: judged then, a loaded machine once showed no TRACKING at all, a stale start position and a
+        residual window mid-move."""
+        from crane_msgs.msg import ControllerStatus
+
+        tracking = ControllerStatus.STATE_TRACKING
+        self.spin_until(lambda: any(s.state == tracking for s in status[since:]) and status[-1].state != tracking,
+                        timeout_s, "the move's controller statuses (TRACKING, then its end)")
+        end = status[-1].header.stamp
+        self.spin_until(lambda: truth and (truth[-1].header.stamp.sec, truth[-1].header.stamp.nanosec)
+                        >= (end.sec, end.nanosec), timeout_s, "state_truth up to the move's end")
 
     def close(self) -> None:
         import rclpy

@@ -47,12 +47,7 @@ def _move(ros, client, status, truth, goal: float):
     assert gh.accepted
     res_fut = gh.get_result_async()
     ros.spin_until(res_fut.done, 180, "the execute_move result")
-    # the result travels on another topic and can arrive while the status reader still holds a queue: take the
-    # move's statuses up to its end (a loaded machine once left every TRACKING status untaken after 0.2 s)
-    tracking_state = ControllerStatus.STATE_TRACKING
-    ros.spin_until(lambda: any(s.state == tracking_state for s in status[n0:]) and status[-1].state != tracking_state,
-                   20, "the move's controller statuses (TRACKING, then its end)")
-    ros.spin_until(lambda: truth and _stamp(truth[-1]) >= _stamp(status[-1]), 20, "state_truth up to the move's end")
+    ros.wait_move_taken(status, truth, n0)
     during = status[n0:]
     tracking = [s for s in during if s.state == ControllerStatus.STATE_TRACKING]
     return res_fut.result().result, during, tracking

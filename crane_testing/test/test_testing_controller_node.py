@@ -73,17 +73,6 @@ def test_invalid_trajectory_is_rejected_naming_it(ros, stack, times, positions, 
     assert message in res.result.message, res.result.message
 
 
-def _caught_up(ros, status, truth, n0: int) -> None:
-    """Wait until this process has taken the move's statuses and states up to its end. The stack runs as fast as
-    it can and the result travels on another topic: it can arrive while these readers still hold a queue (a
-    loaded machine once left the end of the move's TRACKING statuses untaken, and the residual window fell
-    mid-move)."""
-    tracking = ControllerStatus.STATE_TRACKING
-    ros.spin_until(lambda: any(s.state == tracking for s in status[n0:]) and status[-1].state != tracking, 20,
-                   "the move's controller statuses (TRACKING, then its end)")
-    ros.spin_until(lambda: truth and _stamp(truth[-1]) >= _stamp(status[-1]), 20, "state_truth up to the move's end")
-
-
 def _run_move(ros, stack, method, goal_trolley):
     client, status, truth = stack
     n0 = len(status)
@@ -95,7 +84,7 @@ def _run_move(ros, stack, method, goal_trolley):
     gh = fut.result()
     assert gh.accepted
     res = _result(ros, gh).result
-    _caught_up(ros, status, truth, n0)
+    ros.wait_move_taken(status, truth, n0)
     tracking = [s for s in status[n0:] if s.state == ControllerStatus.STATE_TRACKING]
     assert tracking, f"no TRACKING status among {len(status) - n0} received during the move"
     t_end = _stamp(tracking[-1])
