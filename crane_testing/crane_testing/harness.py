@@ -284,8 +284,16 @@ class RosProbe:
         from crane_msgs.msg import ControllerStatus
 
         tracking = ControllerStatus.STATE_TRACKING
-        self.spin_until(lambda: any(s.state == tracking for s in status[since:]) and status[-1].state != tracking,
-                        timeout_s, "the move's controller statuses (TRACKING, then its end)")
+        scan = [since, False]  # next status to look at, TRACKING seen: each status is looked at once (a rescan of
+        # the whole list at every spin made the wait quadratic and a busy probe never caught up, in CI once)
+
+        def ended() -> bool:
+            while not scan[1] and scan[0] < len(status):
+                scan[1] = status[scan[0]].state == tracking
+                scan[0] += 1
+            return scan[1] and status[-1].state != tracking
+
+        self.spin_until(ended, timeout_s, "the move's controller statuses (TRACKING, then its end)")
         end = status[-1].header.stamp
         self.spin_until(lambda: truth and (truth[-1].header.stamp.sec, truth[-1].header.stamp.nanosec)
                         >= (end.sec, end.nanosec), timeout_s, "state_truth up to the move's end")
