@@ -172,7 +172,8 @@ class ControllerNode(Node):
         self.manual.reset()
         self.sync.reset()
         self.meas, self.meas_t = None, -math.inf
-        self.sway, self.sway_t = None, -math.inf
+        if self.sway_t > t + 1e-6:  # an estimate of the new timeline may have come before its state: kept
+            self.sway, self.sway_t = None, -math.inf
 
     def _on_reference(self, msg: ReferenceMsg) -> None:
         if not self.p["follow_reference"]:

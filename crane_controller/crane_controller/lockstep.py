@@ -8,6 +8,12 @@ integrates it and the sim is never more than one step ahead of the estimator. Wi
 without an estimator) a state is answered at once. Only the newest state is answered. If the sim moved on
 without an answer (its cmd timeout: the estimator or this node stalled), the newest state is answered at once
 with the newest estimate, and waiting resumes when an estimate of that state or a later one arrives.
+
+A sim reset sends the new timeline's first state to the estimator and to this node at once, so the estimator's
+answer to it (stamped back in time) can arrive before the state does. Estimates from one estimator come in
+order, so a stamp that goes back starts a new timeline: the older estimates are dropped then, and the
+:meth:`reset` that follows when the state arrives keeps the new timeline's estimates (before, it cleared them,
+and the first state after the reset waited for an answer the estimator had already given: one sim cmd timeout).
 """
 from __future__ import annotations
 
@@ -41,11 +47,16 @@ class LockstepSync:
     late_answers: int = 0  #: answers given without the estimate the protocol asks for
     _estimates: OrderedDict = field(default_factory=OrderedDict)
     _newest: tuple[float, Any] | None = None
+    _rewound: bool = False  #: the estimates went back in time since the last reset (a new timeline's)
 
     def reset(self) -> None:
+        """The states went back in time (a sim reset): start afresh, keeping the new timeline's estimates if
+        they came first."""
         self.pending, self.answered, self.unsynced = None, -math.inf, False
-        self._estimates.clear()
-        self._newest = None
+        if not self._rewound:
+            self._estimates.clear()
+            self._newest = None
+        self._rewound = False
 
     def on_state(self, t: float) -> None:
         if t <= self.answered + EPS or (self.pending is not None and t <= self.pending + EPS):
@@ -55,6 +66,10 @@ class LockstepSync:
         self.pending = t
 
     def on_estimate(self, stamp: float, sway: Any) -> None:
+        if self._newest is not None and stamp < self._newest[0] - EPS:
+            self._estimates.clear()  # the estimator went back in time: the old timeline's estimates are void
+            self._newest = None
+            self._rewound = True
         self._estimates[_key(stamp)] = sway
         while len(self._estimates) > HISTORY:
             self._estimates.popitem(last=False)

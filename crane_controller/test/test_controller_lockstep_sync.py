@@ -99,3 +99,25 @@ def test_reset_forgets_the_old_timeline():
     assert s.ready() is None
     s.on_estimate(0.0, "new")
     assert s.ready().sway == "new"
+
+
+def test_a_reset_keeps_the_new_timelines_estimate_that_came_before_its_state():
+    """The estimator answers the reset's first state before that state reaches the controller (one sim cmd
+    timeout in a clean-clone CI run before this was kept)."""
+    s = LockstepSync()
+    for k in range(1, 76):
+        s.on_state(k * DT)
+        s.on_estimate(k * DT, f"old{k}")
+        s.done(s.ready())
+    s.on_estimate(0.0, "new0")  # the estimator restarted first
+    s.reset()  # then the controller sees the state of t = 0
+    s.on_state(0.0)
+    assert s.ready().sway == "new0"
+    s.done(s.ready())
+    s.on_state(DT)  # the old timeline's estimate of 0.02 is gone: the new one is waited for
+    assert s.ready() is None
+    s.on_estimate(DT, "new1")
+    assert s.ready().sway == "new1"
+    s.reset()  # a second reset without a rewound estimate forgets everything again
+    s.on_state(0.0)
+    assert s.ready() is None
