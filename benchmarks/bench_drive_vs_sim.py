@@ -2,7 +2,9 @@
 (realtime), judged from each plant's state_truth: final position, max sway during the move, residual sway over
 the 3 pendulum periods after the result (issue 18's goal: bridge residual within 2x sim_node's).
 
-Run: ./crane shell -c "python benchmarks/bench_drive_vs_sim.py [--crane industrial_overhead_5t] [--goal 3.0]"
+Run: ./crane shell -c "python benchmarks/bench_drive_vs_sim.py [--crane industrial_overhead_5t] [--goal 3.0]
+[--law partial_state|lqr ...]"   (each law on both plants; the controller's command_latency is the bridge loop's
+dead time on both, crane_drive_sim.stack.loop_dead_time)
 Each run starts its processes on its own ROS_DOMAIN_ID (loopback only) and stops them by PID. Prints figures;
 never fails on timing.
 """
@@ -10,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import socket
 import tempfile
 import time
@@ -38,7 +41,7 @@ def first_mode(crane_name: str) -> float:
     return pendulum_frequency(c.rope.length, g)
 
 
-def run(plant: str, crane: str, goal: float, seed: int) -> dict[str, float]:
+def run(plant: str, crane: str, goal: float, seed: int, law: str) -> dict[str, float]:
     h = Harness(domain_id=domain_for(f"bench_drive_vs_sim_{plant}"),
                 log_dir=Path(tempfile.mkdtemp(prefix=f"bench-drive-{plant}-")))
     probe = None
@@ -46,7 +49,7 @@ def run(plant: str, crane: str, goal: float, seed: int) -> dict[str, float]:
         t = MODBUS_RUN_TIMEOUTS  # a shared machine's stalls (crane_bringup.stack): both plants get the same
         procs = bridge_stack(crane, port=_free_port(), plant_params={"seed": seed, **t["vfd_sim"]},
                              bridge_params=t["drive_bridge"], estimator_params=t["estimator_node"],
-                             controller_params=t["controller_node"])
+                             controller_params={**t["controller_node"], "control_law": law})
         if plant == "sim_node":
             h.start("crane_sim", "sim_node", params={"crane": crane, "mode": "realtime", "seed": seed})
             procs = procs[2:]
@@ -98,18 +101,22 @@ def main() -> int:
     ap.add_argument("--crane", default="industrial_overhead_5t")
     ap.add_argument("--goal", type=float, default=3.0, help="trolley goal [m]")
     ap.add_argument("--seed", type=int, default=3)
+    ap.add_argument("--law", nargs="+", default=["partial_state"], choices=("partial_state", "lqr"),
+                    help="controller laws, each run on both plants (default partial_state)")
     a = ap.parse_args()
-    rows = {}
-    for plant in ("modbus", "sim_node"):
-        rows[plant] = run(plant, a.crane, a.goal, a.seed)
-        print(plant, {k: round(v, 4) for k, v in rows[plant].items()}, flush=True)
-    keys = list(rows["modbus"])
-    print(f"crane {a.crane}, ZVD + feedback to trolley {a.goal} m (truth; residual over 3 periods after the result)")
-    print("plant     " + "  ".join(f"{k:>17}" for k in keys))
-    for plant, r in rows.items():
-        print(f"{plant:9} " + "  ".join(f"{r[k]:17.4f}" for k in keys))
-    ratio = rows["modbus"]["residual_deg"] / max(rows["sim_node"]["residual_deg"], 1e-9)
-    print(f"residual ratio bridge / sim_node: {ratio:.2f} (goal <= 2)")
+    for law in a.law:
+        rows = {}
+        for plant in ("modbus", "sim_node"):
+            load0 = os.getloadavg()[0]
+            rows[plant] = run(plant, a.crane, a.goal, a.seed, law)
+            print(plant, law, f"load {load0:.2f} -> {os.getloadavg()[0]:.2f}", {k: round(v, 4) for k, v in rows[plant].items()}, flush=True)
+        keys = list(rows["modbus"])
+        print(f"crane {a.crane}, ZVD + {law} to trolley {a.goal} m (truth; residual over 3 periods after the result)")
+        print("plant     " + "  ".join(f"{k:>17}" for k in keys))
+        for plant, r in rows.items():
+            print(f"{plant:9} " + "  ".join(f"{r[k]:17.4f}" for k in keys))
+        ratio = rows["modbus"]["residual_deg"] / max(rows["sim_node"]["residual_deg"], 1e-9)
+        print(f"{law}: residual ratio bridge / sim_node: {ratio:.2f} (goal <= 2)", flush=True)
     return 0
 
 

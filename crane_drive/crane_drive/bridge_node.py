@@ -57,7 +57,7 @@ class DriveBridge(LifecycleNode):
             raise ValueError("reconnect_max_s: must be >= reconnect_min_s")
         self.crane = load(p["crane"])
         cfg = BridgeConfig(axis_specs(p["crane"]), p["cycle_period_s"], p["cmd_timeout_s"], p["reconnect_min_s"],
-                           p["reconnect_max_s"], p["require_safe_comm_loss"])
+                           p["reconnect_max_s"], p["require_safe_comm_loss"], layout=p["layout"])
         self.endpoint = f"{p['host']}:{p['port']}"
         self.core = BridgeCore(cfg, ModbusLink(p["host"], p["port"], p["modbus_timeout_s"]), time.time)
         self.period = cfg.cycle_period_s

@@ -1,8 +1,9 @@
 """The drive bridge, ROS-free: lifecycle transitions, command handling, one Modbus cycle, link supervision.
 
-One :meth:`BridgeCore.cycle` writes every axis's control word, speed reference and heartbeat and reads its status,
-actual speed, encoder, fault code and sample time, then drains the hook IMU's FIFO — one function-23 request per device
-(:mod:`crane_drive.registers`). Time is always passed in (``now``, wall seconds), so tests drive it with an
+One :meth:`BridgeCore.cycle` writes every axis's control word, speed reference and heartbeat and the IMU FIFO's
+acknowledge, and reads each axis's status, actual speed, encoder, fault code and sample time and the IMU FIFO: with
+``layout`` "image" (default) in one function-23 request to the PLC image unit, with "units" in one per device
+(:mod:`crane_drive.registers`); a FIFO holding more than one window takes more requests. Time is always passed in (``now``, wall seconds), so tests drive it with an
 injected clock. The joint readings are stamped with the PLC's LATCH_TIME of the values, mapped to the wall
 clock by the earliest arrival (:class:`~crane_drive.imu_clock.ImuClock` at 1000 counts/s), not with the time of
 the read: the PLC latches its encoders on its own scan, so at a read they are 0 to one scan old, and a read-time
@@ -60,6 +61,19 @@ class BridgeConfig:
     require_safe_comm_loss: bool = True  #: refuse drives whose comm-loss action does not stop them
     rated_speed_tolerance: float = 0.0015  #: m/s, RATED_SPEED (1 mm/s counts) vs the crane's max_velocity
     stopped_speed: float = 0.005  #: m/s, below which a ramped-down axis counts as stopped
+    layout: str = "image"  #: "image": one request per cycle (unit 255); "units": one per device (units 1-4)
+
+    def __post_init__(self) -> None:
+        if self.layout not in LAYOUTS:
+            raise ValueError(f"layout: {self.layout!r} is not one of {', '.join(LAYOUTS)}")
+
+
+#: layout -> the IMU drain request after the cycle's first: (unit, FIFO_ACK address, read address, read count, window)
+LAYOUTS = {
+    "image": (R.IMAGE_UNIT, R.IMAGE_FIFO_ACK, R.IMAGE_IMU_READ_START, R.IMU_HEAD_COUNT
+              + R.IMAGE_FIFO_WINDOW * R.IMU_SAMPLE_WORDS, R.IMAGE_FIFO_WINDOW),
+    "units": (R.IMU_UNIT, R.IMU_WRITE_START, R.IMU_READ_START, R.IMU_READ_COUNT, R.FIFO_WINDOW),
+}
 
 
 @dataclass
@@ -159,20 +173,19 @@ class BridgeCore:
     def _connect_and_read(self, now: float) -> None:
         self.link.connect()
         problems = []
+        blocks, regs, _ = self._exchange(False)  # regs: the IMU's
         for name, spec in self.axes.items():
-            regs = self.link.transact(R.AXIS_UNITS[name], R.AXIS_WRITE_START, self._axis_words(name, False),
-                                      R.AXIS_READ_START, R.AXIS_READ_COUNT)
-            self.readings[name] = self._parse_axis(name, regs)
-            rated = regs[8] * 1e-3
+            block = blocks[name]
+            self.readings[name] = self._parse_axis(name, block)
+            rated = block[8] * 1e-3
             if abs(rated - spec.rated_speed) > self.cfg.rated_speed_tolerance:
                 problems.append(f"{name}: the drive's RATED_SPEED is {rated:g} m/s, the crane's max_velocity "
                                 f"{spec.rated_speed:g} m/s (the speed scaling would be wrong)")
-            action = regs[6]
+            action = block[6]
             if self.cfg.require_safe_comm_loss and action not in R.SAFE_COMM_LOSS_ACTIONS:
                 label = R.CommLossAction(action).name if action in iter(R.CommLossAction) else str(action)
                 problems.append(f"{name}: the drive's COMM_LOSS_ACTION is {label}: configure the drive to ramp "
                                 "to zero and trip (or trip) on communication loss")
-        regs = self.link.transact(R.IMU_UNIT, R.IMU_WRITE_START, [self._ack], R.IMU_READ_START, R.IMU_READ_COUNT)
         rate = regs[4] * 0.1
         if not rate > 0:
             problems.append("hook IMU: SAMPLE_RATE is 0")
@@ -278,6 +291,32 @@ class BridgeCore:
         return AxisReading(position=R.words_to_position(regs[2], regs[3]), velocity=R.ref_to_speed(regs[1], rated),
                            status=regs[0], fault=regs[4], reference=self._refs[name])
 
+    def _exchange(self, reset: bool) -> tuple[dict[str, list[int]], list[int], float]:
+        """The cycle's first requests: every axis's write block and the FIFO acknowledge written, every axis's read
+        block and the IMU's (head + first FIFO window) read. (axis read blocks, IMU read block, wall time of the
+        first answer: the axes' sample time.)"""
+        if self.cfg.layout == "image":
+            words = [0] * R.IMAGE_WRITE_COUNT
+            for name in self.axes:
+                at = R.IMAGE_AXIS_WRITE[name] - R.IMAGE_WRITE_START
+                words[at:at + R.AXIS_WRITE_COUNT] = self._axis_words(name, reset)
+            words[R.IMAGE_FIFO_ACK - R.IMAGE_WRITE_START] = self._ack
+            regs = self.link.transact(R.IMAGE_UNIT, R.IMAGE_WRITE_START, words, R.IMAGE_READ_START,
+                                      R.IMAGE_READ_COUNT)
+            arrived = self.clock()
+            axes = {}
+            for name in self.axes:
+                at = R.IMAGE_AXIS_READ[name] - R.IMAGE_READ_START
+                axes[name] = regs[at:at + R.AXIS_READ_COUNT]
+            return axes, regs[R.IMAGE_IMU_READ_START - R.IMAGE_READ_START:], arrived
+        axes, arrived = {}, 0.0
+        for name in self.axes:
+            axes[name] = self.link.transact(R.AXIS_UNITS[name], R.AXIS_WRITE_START, self._axis_words(name, reset),
+                                            R.AXIS_READ_START, R.AXIS_READ_COUNT)
+            arrived = arrived or self.clock()  # the first axis's: one PLC scan latches every axis
+        imu = self.link.transact(R.IMU_UNIT, R.IMU_WRITE_START, [self._ack], R.IMU_READ_START, R.IMU_READ_COUNT)
+        return axes, imu, arrived
+
     def cycle(self, now: float) -> CycleResult:
         """One bridge cycle at wall time ``now``: write references, read everything (or try to reconnect)."""
         if self.state == "unconfigured":
@@ -297,17 +336,12 @@ class BridgeCore:
         reset, self._reset_pending = self._reset_pending, False
         t0 = self.clock()
         try:
-            axes = {}
-            sample, first_read = 0, 0.0
-            for name in self.axes:
-                regs = self.link.transact(R.AXIS_UNITS[name], R.AXIS_WRITE_START, self._axis_words(name, reset),
-                                          R.AXIS_READ_START, R.AXIS_READ_COUNT)
-                axes[name] = self._parse_axis(name, regs)
-                if not first_read:  # the first axis's sample time stamps the reading (one PLC scan latches all)
-                    sample, first_read = regs[9], self.clock()
+            blocks, imu_regs, first_read = self._exchange(reset)
+            axes = {name: self._parse_axis(name, regs) for name, regs in blocks.items()}
+            sample = next(iter(blocks.values()))[9]  # LATCH_TIME (one PLC scan latches every axis)
             assert self.sample_clock is not None
             read_time = self.sample_clock.stamps([sample], first_read)[0]
-            imu = self._drain_imu(self.clock())
+            imu = self._drain_imu(imu_regs, self.clock())
         except LinkError as exc:
             self._link_down(now, f"{exc.kind}: {exc.detail}")
             return CycleResult(False, error=self.last_error)
@@ -322,17 +356,20 @@ class BridgeCore:
             self.stopping = False  # ramped down: RUN is cleared from the next cycle on
         return CycleResult(True, axes, imu, rtt, read_time)
 
-    def _drain_imu(self, read_time: float) -> list[ImuReading]:
+    def _drain_imu(self, regs: list[int], read_time: float) -> list[ImuReading]:
+        """The samples of the IMU read block ``regs`` (the cycle's first), and of more requests while the FIFO holds
+        more than a window (up to 8 windows per cycle)."""
         out: list[ImuReading] = []
-        for _ in range(8):  # up to 8 windows (120 samples) per cycle
-            regs = self.link.transact(R.IMU_UNIT, R.IMU_WRITE_START, [self._ack], R.IMU_READ_START,
-                                      R.IMU_READ_COUNT)
+        unit, ack_address, address, count_words, size = LAYOUTS[self.cfg.layout]
+        for request in range(8):
+            if request:
+                regs = self.link.transact(unit, ack_address, [self._ack], address, count_words)
             overflows = regs[3]
             self.counters.imu_overflows = overflows
             count = regs[2]
             window = []
-            base = R.IMU_FIFO_START - R.IMU_READ_START
-            for k in range(min(count, R.FIFO_WINDOW)):
+            base = R.IMU_HEAD_COUNT
+            for k in range(min(count, size)):
                 words = regs[base + k * R.IMU_SAMPLE_WORDS: base + (k + 1) * R.IMU_SAMPLE_WORDS]
                 window.append(R.decode_imu_sample(words))
             if not window:
@@ -341,7 +378,7 @@ class BridgeCore:
             stamps = self.imu_clock.stamps([c for c, _, _ in window], read_time)
             out += [ImuReading(s, a, g) for s, (_, a, g) in zip(stamps, window)]
             self._ack = window[-1][0]
-            if count <= R.FIFO_WINDOW:
+            if count <= size:
                 # acknowledge what this read took with the next cycle's first request
                 break
         return out

@@ -1,5 +1,5 @@
-"""The Modbus TCP link of the bridge: one request per device and cycle (function 23, Read/Write Multiple
-Registers), every failure turned into a :class:`LinkError` that names what went wrong.
+"""The Modbus TCP link of the bridge: function-23 requests (Read/Write Multiple Registers: one per cycle to the PLC
+image, or one per device), every failure turned into a :class:`LinkError` that names what went wrong.
 
 :class:`ModbusLink` wraps pymodbus's synchronous ``ModbusTcpClient`` (3.10+ API: ``device_id=``, not ``slave=``);
 the bridge core only sees the :class:`Link` protocol, so its tests inject a fake.
@@ -7,6 +7,7 @@ the bridge core only sees the :class:`Link` protocol, so its tests inject a fake
 from __future__ import annotations
 
 import logging
+import socket
 from typing import Protocol, Sequence
 
 #: Modbus exception codes (Modbus Application Protocol V1.1b3, section 7)
@@ -40,6 +41,7 @@ class ModbusLink:
     def __init__(self, host: str, port: int, timeout_s: float) -> None:
         self.host, self.port, self.timeout_s = host, port, timeout_s
         self._client = None
+        self.requests = 0  #: requests sent since construction
         self._received = b""  # raw bytes of the current request's answer (to tell garbage from silence)
 
     def _trace(self, sending: bool, data: bytes) -> bytes:
@@ -64,6 +66,10 @@ class ModbusLink:
         if not ok:
             self.close()
             raise LinkError("connect", f"cannot connect to {self.host}:{self.port}: {why}")
+        try:  # a request is one small frame answered at once: never hold it back for coalescing
+            self._client.socket.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+        except (AttributeError, OSError):
+            pass
 
     def close(self) -> None:
         if self._client is not None:
@@ -80,6 +86,7 @@ class ModbusLink:
         if self._client is None:
             raise LinkError("closed", "not connected")
         self._received = b""
+        self.requests += 1
         try:
             r = self._client.readwrite_registers(read_address=read_address, read_count=count,
                                                  write_address=write_address, values=list(values), device_id=unit)

@@ -10,6 +10,9 @@ PARAMS = ParamTable("drive_bridge", "the crane's drives and hook IMU over Modbus
     Param("port", 5020, "the PLC's Modbus TCP port", min=1, max=65535),
     Param("cycle_period_s", 0.04, "bridge cycle: write references, read everything, publish", unit="s",
           min=0.005, max=1.0),
+    Param("layout", "image", "Modbus requests per cycle: image = one function-23 request to the PLC image (unit "
+          "255: all drives and the hook IMU); units = one per device (units 1-4, a gateway without the image)",
+          choices=("image", "units")),
     Param("modbus_timeout_s", 0.1, "answer timeout of one Modbus request (a timeout takes the link down)",
           unit="s", min=0.001, max=5.0),
     Param("cmd_timeout_s", 0.3, "drop a cmd whose stamp is older than this; no accepted cmd for this long: "

@@ -15,7 +15,12 @@ own in ``RATED_SPEED`` so the bridge can refuse a mismatch). Positions are signe
 ``POSITION_RESOLUTION`` m, **high word first** (the word at the lower address holds bits 31..16, "big-endian
 word order", Modbus's own byte order inside each word).
 
-The README's table is :func:`markdown` of :data:`REGISTERS` (a test keeps them equal).
+**The PLC image** (unit ``IMAGE_UNIT`` = 255, "the PLC itself" of Modbus TCP): the same registers again, every
+device's write block and read block side by side (:data:`IMAGE_PIECES`), so one cycle is *one* function-23
+request for all drives and the hook IMU (its FIFO window is ``IMAGE_FIFO_WINDOW`` = 12 samples there: the read
+stays within 125 registers). The per-device units stay for a gateway that exposes only them.
+
+The README's table is :func:`markdown` of :data:`REGISTERS` and :data:`IMAGE_PIECES` (a test keeps them equal).
 """
 from __future__ import annotations
 
@@ -151,6 +156,59 @@ AXIS_WRITE_COUNT = 3
 AXIS_READ_COUNT = 10  #: STATUS_WORD .. LATCH_TIME
 IMU_WRITE_COUNT = 1
 IMU_READ_COUNT = IMU_FIFO_START - IMU_READ_START + FIFO_WINDOW * IMU_SAMPLE_WORDS  #: 115 (≤ 125 per request)
+IMU_HEAD_COUNT = IMU_FIFO_START - IMU_READ_START  #: IMU_STATUS .. GYRO_VARIANCE + 1 spare: the FIFO follows
+
+# ---- the PLC image: every device in one request --------------------------------------------------------------
+IMAGE_UNIT = 255
+IMAGE_FIFO_WINDOW = 12  #: IMU samples in the image's read block (10 + 3 x 10 + 10 + 12 x 7 = 134 ≤ 10 + 125)
+
+
+@dataclass(frozen=True)
+class ImagePiece:
+    """``words`` registers of ``unit`` from ``unit_address`` on, at ``address`` of the image unit."""
+
+    address: int
+    unit: int
+    unit_address: int
+    words: int
+
+
+def _image_pieces() -> tuple[ImagePiece, ...]:
+    axes = list(AXIS_UNITS.values())  # slot k: unit k + 1 (a crane without the axis leaves its slot 0)
+    write = [ImagePiece(k * AXIS_WRITE_COUNT, u, AXIS_WRITE_START, AXIS_WRITE_COUNT) for k, u in enumerate(axes)]
+    write.append(ImagePiece(len(axes) * AXIS_WRITE_COUNT, IMU_UNIT, IMU_WRITE_START, IMU_WRITE_COUNT))
+    start = write[-1].address + IMU_WRITE_COUNT
+    read = [ImagePiece(start + k * AXIS_READ_COUNT, u, AXIS_READ_START, AXIS_READ_COUNT) for k, u in enumerate(axes)]
+    read.append(ImagePiece(start + len(axes) * AXIS_READ_COUNT, IMU_UNIT, IMU_READ_START,
+                           IMU_HEAD_COUNT + IMAGE_FIFO_WINDOW * IMU_SAMPLE_WORDS))
+    return (*write, *read)
+
+
+#: the image unit's layout: write blocks of units 1, 2, 3, 4, then their read blocks (unit 4's head + 12 samples)
+IMAGE_PIECES: tuple[ImagePiece, ...] = _image_pieces()
+IMAGE_WRITE_START = 0
+IMAGE_WRITE_COUNT = IMAGE_PIECES[len(AXIS_UNITS)].address + IMU_WRITE_COUNT  #: 10
+IMAGE_READ_START = IMAGE_WRITE_COUNT
+IMAGE_READ_COUNT = IMAGE_PIECES[-1].address + IMAGE_PIECES[-1].words - IMAGE_READ_START  #: 124 (≤ 125)
+IMAGE_AXIS_WRITE = {a: p.address for a, p in zip(AXIS_UNITS, IMAGE_PIECES)}  #: axis → its write block's address
+IMAGE_AXIS_READ = {a: p.address for a, p in zip(AXIS_UNITS, IMAGE_PIECES[len(AXIS_UNITS) + 1:])}
+IMAGE_FIFO_ACK = IMAGE_PIECES[len(AXIS_UNITS)].address  #: 9
+IMAGE_IMU_READ_START = IMAGE_PIECES[-1].address  #: 40: unit 4's IMU_STATUS .., then the FIFO window
+
+
+def image_spans(address: int, count: int) -> list[tuple[int, int, int, int]] | None:
+    """The unit registers behind image registers ``address`` .. ``address + count − 1``: a list of (offset in the
+    request, unit, unit address, words); None when a register of the range is not in the image."""
+    out = []
+    a, end = address, address + count
+    for p in IMAGE_PIECES:
+        if a >= end:
+            break
+        if p.address <= a < p.address + p.words:
+            n = min(end, p.address + p.words) - a
+            out.append((a - address, p.unit, p.unit_address + a - p.address, n))
+            a += n
+    return out if a == end and count > 0 else None
 
 
 def register(device: str, name: str) -> Register:
@@ -160,20 +218,35 @@ def register(device: str, name: str) -> Register:
     raise KeyError(f"{device} register {name}")
 
 
+def _span(address: int, words: int) -> str:
+    return f"{address}–{address + words - 1}" if words > 1 else str(address)
+
+
 def markdown() -> str:
-    """The README table: address, device, name, unit, scaling, R/W (IMU FIFO samples 1.. elided)."""
+    """The README table: address, device, name, unit, scaling, R/W (IMU FIFO samples 1.. elided), then the PLC
+    image's pieces."""
     lines = ["| unit | address | name | unit | scaling | R/W |", "|---|---|---|---|---|---|"]
     for r in REGISTERS:
         if r.device == "imu" and r.address >= IMU_FIFO_START + IMU_SAMPLE_WORDS:  # FIFO samples 1..: one row
             continue
         unit_id = (f"{', '.join(str(u) for u in AXIS_UNITS.values())} ({'/'.join(AXIS_UNITS)})"
                    if r.device == "axis" else f"{IMU_UNIT} (hook IMU)")
-        addr = f"{r.address}–{r.address + r.words - 1}" if r.words > 1 else str(r.address)
         lines.append("| " + " | ".join(c.replace("|", "\\|") for c in (
-            unit_id, addr, f"`{r.name}`", r.unit, r.scaling, r.access)) + " |")
+            unit_id, _span(r.address, r.words), f"`{r.name}`", r.unit, r.scaling, r.access)) + " |")
     last = IMU_FIFO_START + FIFO_WINDOW * IMU_SAMPLE_WORDS - 1
     lines.append(f"| {IMU_UNIT} (hook IMU) | {IMU_FIFO_START + IMU_SAMPLE_WORDS}–{last} | `SAMPLE_1_*` … "
                  f"`SAMPLE_{FIFO_WINDOW - 1}_*` | | as SAMPLE_0, {IMU_SAMPLE_WORDS} registers each, oldest first | R |")
+    names = {u: a for a, u in AXIS_UNITS.items()} | {IMU_UNIT: "hook IMU"}
+    for p in IMAGE_PIECES:
+        first = [r for r in REGISTERS if r.device == ("imu" if p.unit == IMU_UNIT else "axis")
+                 and p.unit_address <= r.address < p.unit_address + p.words]
+        if p.unit == IMU_UNIT and p.unit_address == IMU_READ_START:
+            what = (f"`{first[0].name}` … `{register('imu', 'GYRO_VARIANCE').name}`, then `SAMPLE_0_*` … "
+                    f"`SAMPLE_{IMAGE_FIFO_WINDOW - 1}_*`")
+        else:
+            what = f"`{first[0].name}` … `{first[-1].name}`" if len(first) > 1 else f"`{first[0].name}`"
+        lines.append(f"| {IMAGE_UNIT} (PLC image) | {_span(p.address, p.words)} | {what} | | unit {p.unit} "
+                     f"({names[p.unit]}) {_span(p.unit_address, p.words)} | {first[0].access} |")
     return "\n".join(lines)
 
 

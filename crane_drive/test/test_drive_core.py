@@ -27,6 +27,7 @@ class FakePlc:
         self.writes: list[tuple[int, list[int]]] = []
         self.fail: LinkError | None = None
         self.connects = 0
+        self.requests = 0
         self.fifo: list[list[int]] = []
         self.clock: list[float] | None = None  #: the bridge's clock: LATCH_TIME = its ms, sample_age before now
         self.sample_age = 0.0
@@ -43,6 +44,17 @@ class FakePlc:
     def transact(self, unit, write_address, values, read_address, count):
         if self.fail is not None:
             raise self.fail
+        self.requests += 1
+        if unit != R.IMAGE_UNIT:
+            self._write(unit, write_address, values)
+            return self.regs[unit][read_address:read_address + count]
+        for off, u, a, n in R.image_spans(write_address, len(values)):  # the image: the units' registers
+            if u in self.regs:
+                self._write(u, a, values[off:off + n])
+        return [w for _, u, a, n in R.image_spans(read_address, count)
+                for w in (self.regs[u][a:a + n] if u in self.regs else [0] * n)]
+
+    def _write(self, unit, write_address, values):
         r = self.regs[unit]
         r[write_address:write_address + len(values)] = list(values)
         self.writes.append((unit, list(values)))
@@ -57,7 +69,6 @@ class FakePlc:
             r[12] = len(self.fifo)
             window = [w for s in self.fifo[:R.FIFO_WINDOW] for w in s]
             r[20:20 + len(window)] = window
-        return r[read_address:read_address + count]
 
     def push_imu(self, n):
         newest = self.regs[R.IMU_UNIT][11]
@@ -142,13 +153,22 @@ def test_commands_refused_clamped_dropped_counted_and_no_cmd_ramps_to_zero():
     assert max(steps) == pytest.approx(0.02, abs=1e-4)
 
 
-def test_heartbeat_changes_every_cycle():
-    core, plc, _ = make()
+@pytest.mark.parametrize("layout", ["image", "units"])
+def test_heartbeat_changes_every_cycle_in_one_request_of_the_image(layout):
+    core, plc, _ = make(layout=layout)
     core.configure(0.0)
+    n = plc.requests
     for k in range(5):
+        plc.push_imu(4)
         core.cycle(0.04 * (k + 1))
     beats = [w[2] for w in plc.axis_writes()[1:]]
     assert len(set(beats)) == len(beats) == 5
+    assert plc.requests - n == 5 * (1 if layout == "image" else 2)  # units: the trolley's, the IMU's
+
+
+def test_a_bad_layout_is_refused():
+    with pytest.raises(ValueError, match="layout: 'plc' is not one of image, units"):
+        BridgeConfig(axes=(TROLLEY,), layout="plc")
 
 
 def test_link_loss_backs_off_and_reconnects():
@@ -197,8 +217,9 @@ def test_a_trip_clears_run_reports_the_fault_and_needs_a_reset():
     assert plc.axis_writes()[-1][0] == R.ControlWord.enabled()
 
 
-def test_imu_fifo_drained_and_stamped_at_the_imu_rate():
-    core, plc, clock = make()
+@pytest.mark.parametrize("layout", ["image", "units"])
+def test_imu_fifo_drained_and_stamped_at_the_imu_rate(layout):
+    core, plc, clock = make(layout=layout)
     core.configure(0.0)
     got = []
     t = 0.0

@@ -60,3 +60,16 @@ def test_map_is_consistent():
     assert R.ControlWord.enabled() == 0b1111
     md = R.markdown()
     assert "| 1, 2, 3 (trolley/bridge/hoist) | 12–13 | `POSITION` | m |" in md
+
+
+def test_the_plc_image_maps_every_device_block_once_within_one_request():
+    pieces = R.IMAGE_PIECES
+    assert [p.address for p in pieces] == [0, 3, 6, 9, 10, 20, 30, 40]  # contiguous: no gaps, no overlaps
+    assert all(a.address + a.words == b.address for a, b in zip(pieces, pieces[1:]))
+    assert R.IMAGE_WRITE_COUNT == 10 and R.IMAGE_READ_START == 10 and R.IMAGE_READ_COUNT == 124 <= 125
+    assert R.IMAGE_READ_COUNT == 3 * R.AXIS_READ_COUNT + R.IMU_HEAD_COUNT + 12 * R.IMU_SAMPLE_WORDS
+    # POSITION of the bridge (unit 2, registers 12-13) is at image 22-23; a range across pieces splits
+    assert R.image_spans(22, 2) == [(0, 2, 12, 2)]
+    assert R.image_spans(8, 3) == [(0, 3, 2, 1), (1, 4, 0, 1), (2, 1, 10, 1)]
+    assert R.image_spans(130, 10) is None and R.image_spans(0, 0) is None
+    assert "| 255 (PLC image) | 9 | `FIFO_ACK` | | unit 4 (hook IMU) 0 | W |" in R.markdown()

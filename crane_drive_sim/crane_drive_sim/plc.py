@@ -99,22 +99,48 @@ class CranePlc:
         head += [0] * (R.IMU_FIFO_START - R.IMU_READ_START - len(head))
         return [0] * R.IMU_READ_START + head + f.window()
 
+    def _block(self, unit: int) -> list[int] | None:
+        if unit in self.units:
+            return self._axis_block(self.units[unit])
+        if unit == R.IMU_UNIT:
+            return self._imu_block()
+        if unit in R.AXIS_UNITS.values():  # an image slot of an axis this crane does not have
+            return [0] * (R.AXIS_READ_START + R.AXIS_READ_COUNT)
+        return None
+
     def read(self, unit: int, address: int, count: int) -> list[int] | int:
-        """Registers ``address`` .. ``address + count − 1`` of ``unit``, or a Modbus exception code."""
+        """Registers ``address`` .. ``address + count − 1`` of ``unit`` (a device, or the image unit), or a Modbus
+        exception code."""
         with self.lock:
-            if unit in self.units:
-                block = self._axis_block(self.units[unit])
-            elif unit == R.IMU_UNIT:
-                block = self._imu_block()
-            else:
+            if unit == R.IMAGE_UNIT:
+                spans = R.image_spans(address, count)
+                if spans is None:
+                    return ILLEGAL_DATA_ADDRESS
+                out: list[int] = []
+                for _, u, a, n in spans:
+                    out += self._block(u)[a:a + n]  # type: ignore[index]
+                return out
+            block = self._block(unit) if unit in self.units or unit == R.IMU_UNIT else None
+            if block is None:
                 return ILLEGAL_DATA_ADDRESS
             if address < 0 or count < 1 or address + count > len(block):
                 return ILLEGAL_DATA_ADDRESS
             return block[address:address + count]
 
     def write(self, unit: int, address: int, values: Sequence[int], now: float) -> int | None:
-        """Write the write block of ``unit``; None, or a Modbus exception code (read-only register, pendant)."""
+        """Write the write block of ``unit`` (a device, or the image unit's write blocks); None, or a Modbus
+        exception code (read-only register, pendant)."""
         with self.lock:
+            if unit == R.IMAGE_UNIT:
+                spans = R.image_spans(address, len(values))
+                if spans is None or any(a >= R.AXIS_READ_START for _, _, a, _ in spans):
+                    return ILLEGAL_DATA_ADDRESS
+                if self.local_control:
+                    return SERVER_DEVICE_BUSY
+                for off, u, a, n in spans:
+                    if u in self.units or u == R.IMU_UNIT:  # an absent axis's slot is ignored
+                        self._write(u, a, values[off:off + n], now)
+                return None
             if unit in self.units:
                 limit = R.AXIS_WRITE_COUNT
             elif unit == R.IMU_UNIT:
@@ -125,8 +151,11 @@ class CranePlc:
                 return ILLEGAL_DATA_ADDRESS
             if self.local_control:
                 return SERVER_DEVICE_BUSY
-            if unit == R.IMU_UNIT:
-                self.fifo.ack(int(values[0]))
-            else:
-                self.channels[self.units[unit]].write(address, [int(v) for v in values], now)
+            self._write(unit, address, values, now)
             return None
+
+    def _write(self, unit: int, address: int, values: Sequence[int], now: float) -> None:
+        if unit == R.IMU_UNIT:
+            self.fifo.ack(int(values[0]))
+        else:
+            self.channels[self.units[unit]].write(address, [int(v) for v in values], now)

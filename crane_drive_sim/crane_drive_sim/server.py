@@ -1,6 +1,6 @@
 """The Modbus TCP face of a :class:`~crane_drive_sim.plc.CranePlc` (pymodbus 3.16's SimDevice server).
 
-One :class:`pymodbus.simulator.SimDevice` per unit id, each a plain block of holding registers whose ``action``
+One :class:`pymodbus.simulator.SimDevice` per unit id (the drives, the hook IMU and the PLC image), each a plain block of holding registers whose ``action``
 hands every request to the PLC: a read fills the registers from the PLC's live values, a write goes to the PLC
 first (which may refuse it with a Modbus exception code). The server runs its own asyncio loop in a daemon thread
 and binds 127.0.0.1 only.
@@ -49,8 +49,9 @@ class PlcServer:
     def _devices(self) -> list:
         from pymodbus.simulator import DataType, SimData, SimDevice
 
-        size = max(R.AXIS_READ_START + R.AXIS_READ_COUNT, R.IMU_READ_START + R.IMU_READ_COUNT)
-        units = [*self.plc.units, R.IMU_UNIT]
+        size = max(R.AXIS_READ_START + R.AXIS_READ_COUNT, R.IMU_READ_START + R.IMU_READ_COUNT,
+                   R.IMAGE_READ_START + R.IMAGE_READ_COUNT)
+        units = [*self.plc.units, R.IMU_UNIT, R.IMAGE_UNIT]
         return [SimDevice(id=u, simdata=SimData(address=0, count=size, datatype=DataType.REGISTERS),
                           action=partial(self._action, u)) for u in units]
 

@@ -26,7 +26,8 @@ def free_port() -> int:
 
 
 @pytest.fixture
-def rig():
+def rig(request):
+    """(sim, plc, bridge core, pushed IMU samples, port); ``request.param``: the bridge's layout (default image)."""
     sim = CraneSimulator(SimConfig(crane=CRANE, control_period=0.01, imu_noise=False))
     plc = CranePlc(sim)
     pushed = []
@@ -35,7 +36,8 @@ def rig():
     port = free_port()
     server = PlcServer(plc, port)
     server.start()
-    core = BridgeCore(BridgeConfig(axis_specs(CRANE)), ModbusLink("127.0.0.1", port, 0.5), time.time)
+    layout = getattr(request, "param", "image")
+    core = BridgeCore(BridgeConfig(axis_specs(CRANE), layout=layout), ModbusLink("127.0.0.1", port, 0.5), time.time)
     yield sim, plc, core, pushed, port
     core.cleanup()
     server.stop()
@@ -51,6 +53,7 @@ def cycle(core, plc, t, cmd=None):
     return res
 
 
+@pytest.mark.parametrize("rig", ["image", "units"], indirect=True)
 def test_bridge_drives_the_plant_and_gets_every_imu_sample(rig):
     sim, plc, core, pushed, _ = rig
     ok, msg = core.configure(0.0)
@@ -87,7 +90,7 @@ def test_a_refused_write_is_named_with_its_modbus_exception(rig):
     plc.local_control = True  # the crane switched to its pendant: the PLC answers writes with exception 6
     res = core.cycle(0.04)
     assert not res.ok and not core.link_up
-    assert "Modbus exception 6 SERVER_DEVICE_BUSY" in core.last_error and "unit 1" in core.last_error
+    assert "Modbus exception 6 SERVER_DEVICE_BUSY" in core.last_error and f"unit {R.IMAGE_UNIT}" in core.last_error
     plc.local_control = False
     t = 0.04
     while not core.link_up and t < 2:
@@ -114,7 +117,7 @@ def test_garbage_from_the_plc_is_an_error_not_a_crash():
     core = BridgeCore(BridgeConfig(axis_specs(CRANE)), ModbusLink("127.0.0.1", port, 0.3), time.time)
     ok, msg = core.configure(0.0)
     srv.close()
-    assert not ok and "unit 1: invalid response" in msg and "deadbeef" in msg
+    assert not ok and f"unit {R.IMAGE_UNIT}: invalid response" in msg and "deadbeef" in msg
 
 
 def test_garbage_to_the_plc_does_not_stop_it(rig):

@@ -139,3 +139,37 @@ def test_imu_fifo_keeps_every_sample_until_acknowledged():
     for _ in range(6):
         fifo.push((0, 0, 0), (0, 0, 0))
     assert len(fifo) == 4 and fifo.overflows == 2 and fifo.window()[0] == 3
+
+
+def test_the_plc_image_is_the_units_registers_in_one_block():
+    """Unit 255 reads every device's write and read block side by side (README map) and its writes are the units'
+    writes; a crane without a hoist reads zeros in the hoist's slot; the image's read registers are not writable."""
+    plc = plc_for("industrial_overhead_5t")  # trolley + bridge, no hoist drive
+    rated = {a: ch.s.rated_speed for a, ch in plc.channels.items()}
+    words = [ENABLED, R.speed_to_ref(0.3, rated["trolley"]), 7, ENABLED, R.speed_to_ref(-0.2, rated["bridge"]), 7,
+             99, 99, 99, 0]
+    assert plc.write(R.IMAGE_UNIT, R.IMAGE_WRITE_START, words, 0.0) is None
+    t = 0.0
+    for k in range(100):
+        t += 0.01
+        words[2] = words[5] = (8 + k) & 0xFFFF
+        assert plc.write(R.IMAGE_UNIT, R.IMAGE_WRITE_START, words, t) is None
+        plc.step(t)
+    assert speed(plc, 1)[0] == pytest.approx(0.3, abs=1e-3) and speed(plc, 2)[0] == pytest.approx(-0.2, abs=1e-3)
+    image = plc.read(R.IMAGE_UNIT, 0, R.IMAGE_READ_START + R.IMAGE_READ_COUNT)
+    for unit, axis in ((1, "trolley"), (2, "bridge")):
+        at = R.IMAGE_AXIS_READ[axis]
+        assert image[at:at + R.AXIS_READ_COUNT] == plc.read(unit, R.AXIS_READ_START, R.AXIS_READ_COUNT)
+        at = R.IMAGE_AXIS_WRITE[axis]
+        assert image[at:at + R.AXIS_WRITE_COUNT] == plc.read(unit, R.AXIS_WRITE_START, R.AXIS_WRITE_COUNT)
+    hoist = R.IMAGE_AXIS_READ["hoist"]
+    assert image[R.IMAGE_AXIS_WRITE["hoist"]:R.IMAGE_FIFO_ACK] == [0, 0, 0]  # the ignored writes of no drive
+    assert image[hoist:hoist + R.AXIS_READ_COUNT] == [0] * R.AXIS_READ_COUNT
+    imu = plc.read(R.IMU_UNIT, R.IMU_READ_START, R.IMU_READ_COUNT)
+    assert image[R.IMAGE_IMU_READ_START:] == imu[:R.IMU_HEAD_COUNT + R.IMAGE_FIFO_WINDOW * R.IMU_SAMPLE_WORDS]
+    assert imu[2] > R.IMAGE_FIFO_WINDOW  # 100 samples waiting: the image holds the oldest 12
+    newest_12 = imu[R.IMU_HEAD_COUNT + 11 * R.IMU_SAMPLE_WORDS]
+    assert plc.write(R.IMAGE_UNIT, R.IMAGE_FIFO_ACK, [newest_12], t) is None  # FIFO_ACK through the image
+    assert plc.read(R.IMU_UNIT, R.IMU_READ_START, 3)[2] == imu[2] - 12
+    assert plc.write(R.IMAGE_UNIT, R.IMAGE_READ_START, [0], t) == 2  # ILLEGAL_DATA_ADDRESS
+    assert plc.read(R.IMAGE_UNIT, R.IMAGE_READ_START, R.IMAGE_READ_COUNT + 1) == 2
