@@ -18,6 +18,7 @@ class ManualMode:
     _manual_pending: tuple | None = None  #: (stick, antisway) given before the first manual step
     _manual_hoist_note = ""
     _hoist_cmd = 0.0  #: m/s, the hoist speed last commanded (MANUAL on a velocity-driven hoist)
+    _manual_resting: set = frozenset()
 
     def enter_manual(self, t: float, config: ManualConfig | None = None) -> str:
         """Enter MANUAL: "" when entered (or already in it), else the refusal reason."""
@@ -98,15 +99,23 @@ class ManualMode:
             for a, L in self.lqg.items():
                 L.rebase(pos[a], 0.0)
             self._nominal_ref, self._nominal_at_rest = self.reference, True
+            self._manual_resting = set()  #: axes whose reference reported rest at t + dt last step
         m = self._manual
         refs, nxt = m.step(t, self.rope_now)
+        came_to_rest, self._manual_resting = self._manual_resting, set(m.just_rested)
         for a, L in self.lqg.items():
             # the discrete laws: while the operator's reference moves, the speed-holding design
             # (LqgWeights.for_operator); once it is at rest the axis is held where the feedback stopped it
-            if a in m.just_rested:
-                L.rebase(nxt[a].position, 0.0)
+            if a in came_to_rest and m.rested[a]:
+                # the step after the one that reported rest at t + dt: the nominal has taken the last deceleration
+                # step, so it is put at rest here, its sway (the model's residual, ~0) zeroed so the feedback
+                # removes what is left, and the position the feedback made is accepted. (Put at rest one step
+                # early, the last deceleration step was applied on top of it: a force drive's nominal crept at
+                # −a·dt for the rest of the session and swung in the model — 0.9 mm/s and 0.014° on hoang_lab after
+                # a microspeed release — which the feedback then put into the load.)
+                L.rebase(refs[a].position, 0.0)
                 L.accept_position()
-            L.use_weights(self.cfg.lqg if m.rested[a] else self._operator_lqg)
+            L.use_weights(self.cfg.lqg if m.rested[a] and a not in self._manual_resting else self._operator_lqg)
         if m.stick is None and m.at_rest(t):
             stop = m.positions()
             stop.update({a: L.nominal[0] for a, L in self.lqg.items() if a in stop})  # where the axis was accepted

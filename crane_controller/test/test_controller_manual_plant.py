@@ -283,3 +283,28 @@ def test_soft_approach_stops_before_a_blocked_zone():
     assert np.all(tr["state"] == MANUAL)
     with pytest.raises(ValueError, match=r"blocked_zones\[0\]\.trolley"):
         ManualConfig(blocked_zones=(BlockedZone(trolley=(4.0, 3.0)),)).check()
+
+
+
+@pytest.mark.parametrize("rope", [1.3, 1.44])
+def test_lqr_microspeed_release_comes_to_rest_without_a_kick_or_a_creep(rope):
+    """lqr in MANUAL on hoang_lab's force drive, the true sway fed back, the rope (as a hoist joint reports it)
+    longer than the description's: a microspeed press and release comes to rest where the shaped reference
+    stops, and the load stays there. The LQG nominal is put at rest on the step after the reference's last
+    deceleration step; put at rest one step early (the old code: whenever that step's speed was not 0, which
+    depends on where the shaper's delays fall on the control grid) the step was applied on top of a nominal at
+    rest, so the nominal ran on at −a·dt (0.9 mm/s: 6.6 mm in the window below at 1.44 m) and swung in the model,
+    and the feedback put 0.014° into the load; now 0.0007°, 0.02 mm."""
+    name = "hoang_lab"
+    T = _period(name) * math.sqrt(rope / load(name).rope.length)
+    hold = 2.3 * T
+    stick = lambda t: (StickInput(trolley=1.0, microspeed=True) if t < hold else StickInput(microspeed=True), True)  # noqa: E731
+    c, tr, _ = session(name, stick, hold + 2 * T + 3 * T, law="lqr", plant_rope=rope)
+    rel, after = _after_stop(c, tr)
+    window = after & (tr["t"] <= rel["t_stop"] + 3 * T)
+    res = np.abs(tr["sway"][window]).max()
+    creep = np.abs(tr["x"][window] - rel["stop"]).max()
+    assert creep <= 0.5e-3, f"the trolley moved {1e3 * creep:.2f} mm after the stop"
+    assert res <= math.radians(0.003), f"{math.degrees(res):.4f} deg after a microspeed release"
+    L = c.lqg["trolley"]
+    assert L.nominal[1] == 0.0 and abs(L.nominal[2]) <= math.radians(1e-4)  # the nominal at rest, not swinging
