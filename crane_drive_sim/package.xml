@@ -13,8 +13,8 @@
   <exec_depend>rclpy</exec_depend>
   <exec_depend>builtin_interfaces</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
-  <exec_depend>python3-pymodbus</exec_depend>
   <test_depend>python3-pytest</test_depend>
+  <test_depend>python3-pymodbus</test_depend>
   <test_depend>crane_testing</test_depend>
   <test_depend>python3-numpy</test_depend>
   <test_depend>sensor_msgs</test_depend>

@@ -199,3 +199,30 @@ def test_a_planned_speed_profile_through_the_bridge_moves_the_planned_distance(r
     commanded = sum(float(np.interp(k * 0.04, tr.t, tr.velocity)) * 0.04 for k in range(int(p.duration / 0.04) + 1))
     assert moved == pytest.approx(commanded, abs=1e-4) and commanded == pytest.approx(1.0, abs=1e-3)
     assert res.axes["trolley"].position - x0 == pytest.approx(moved, abs=1.5e-4)
+
+
+def test_the_server_speaks_functions_3_6_16_23_and_refuses_the_rest(rig):
+    """A standard client (pymodbus) reads and writes the map with every function the map names; an unknown
+    function is exception 1, a read beyond 125 registers exception 3, a read-only register exception 2."""
+    from pymodbus.client import ModbusTcpClient
+
+    _, plc, _, _, port = rig
+    client = ModbusTcpClient("127.0.0.1", port=port, timeout=1.0, retries=0)
+    assert client.connect()
+    try:
+        assert client.write_register(R.AXIS_WRITE_START + 2, 4242, device_id=1).function_code == 6
+        assert client.read_holding_registers(R.AXIS_READ_START + 5, count=1, device_id=1).registers == [4242]
+        assert client.write_registers(R.AXIS_WRITE_START, [int(R.ControlWord.ON), 0, 7], device_id=2).function_code == 16
+        assert plc.read(2, 0, 3) == [int(R.ControlWord.ON), 0, 7]
+        rw = client.readwrite_registers(read_address=R.IMAGE_READ_START, read_count=R.IMAGE_READ_COUNT,
+                                        write_address=R.IMAGE_WRITE_START, values=[0] * R.IMAGE_WRITE_COUNT,
+                                        device_id=R.IMAGE_UNIT)
+        assert rw.registers == plc.read(R.IMAGE_UNIT, R.IMAGE_READ_START, R.IMAGE_READ_COUNT)
+        assert client.write_register(R.AXIS_READ_START, 1, device_id=1).exception_code == 2
+    finally:
+        client.close()
+    with socket.create_connection(("127.0.0.1", port), timeout=1.0) as s:
+        s.sendall(bytes([0, 9, 0, 0, 0, 6, 1, 4, 0, 10, 0, 1]))  # function 4 (input registers): not in the map
+        assert s.recv(64) == bytes([0, 9, 0, 0, 0, 3, 1, 0x84, 1])
+        s.sendall(bytes([0, 10, 0, 0, 0, 6, 1, 3, 0, 0, 0, 126]))  # 126 registers: beyond Modbus's 125
+        assert s.recv(64) == bytes([0, 10, 0, 0, 0, 3, 1, 0x83, 3])
