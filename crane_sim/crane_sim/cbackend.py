@@ -15,10 +15,10 @@ import os
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
-import sympy as sp
 from crane_description.ccache import backend_disabled, cache_dir, compiled_library
 
-from .derivation import CompiledModel
+from . import model_cache
+from .compiled_model import CompiledModel
 
 MOTOR_PARAMS, MOTOR_STATE = 26, 12  #: per-axis induction-motor arrays (see the C motor_update)
 _MODES = {"force": 0, "acceleration": 1, "velocity": 2, "drive": 3, "motor": 4}
@@ -292,53 +292,17 @@ int simulate_batch(int B, int steps, double dt, const double *P, int np_, const 
 """
 
 
-def _c_function(name: str, args: str, exprs: list, out: str, subs: dict) -> str:
-    reps, reduced = sp.cse([e.xreplace(subs) for e in exprs], symbols=sp.numbered_symbols("t"))
-    lines = [f"static void {name}({args}, double *{out}) {{"]
-    lines += [f"    const double {s} = {sp.ccode(v)};" for s, v in reps]
-    lines += [f"    {out}[{i}] = {sp.ccode(e)};" for i, e in enumerate(reduced)]
-    return "\n".join(lines + ["}"])
-
-
-def imu_expressions(spec) -> list:
-    """The ideal hook IMU as expressions: specific force Rᵀ(J q'' + J' q' + α×(R r) + ω×(ω×(R r)) + g e_z) and
-    angular rate Rᵀ ω (ω = W q', α = W q'' + W' q'), hook frame, at the mount offset r — the same quantities
-    :func:`crane_sim.sensors.ideal_imu` evaluates from the plant's HookKinematics. Free symbols beyond the model's:
-    ``qdd[i]``, ``r[i]`` and ``grav``."""
-    from .derivation import angular_velocity, time_derivative
-
-    q, qd = list(spec.coordinates), list(spec.velocities)
-    body = next(b for b in spec.bodies if b.name == spec.hook)
-    qdd = sp.Matrix([sp.Symbol(f"qdd[{i}]", real=True) for i in range(len(q))])
-    r = sp.Matrix([sp.Symbol(f"r[{i}]", real=True) for i in range(3)])
-    grav = sp.Symbol("grav", real=True)
-    R, J = body.rotation, body.position.jacobian(q)
-    W = angular_velocity(R, q, qd).jacobian(qd)
-    w = W * sp.Matrix(qd)
-    alpha = W * qdd + time_derivative(W, q, qd) * sp.Matrix(qd)
-    Rr = R * r
-    acc = J * qdd + time_derivative(J, q, qd) * sp.Matrix(qd) + alpha.cross(Rr) + w.cross(w.cross(Rr))
-    return list(R.T * (acc + sp.Matrix([0, 0, grav]))) + list(R.T * w)
-
-
 def generate_source(cm: CompiledModel) -> str:
-    spec, d = cm.spec, cm.derived
-    subs = {s: sp.Symbol(f"q[{i}]", real=True) for i, s in enumerate(spec.coordinates)}
-    subs.update({s: sp.Symbol(f"qd[{i}]", real=True) for i, s in enumerate(spec.velocities)})
-    subs.update({s: sp.Symbol(f"p[{i}]", real=True) for i, s in enumerate(spec.parameters)})
-    head = f"#include <math.h>\n#define NQ {cm.n}\n#define NA 8\n"
-    fM = _c_function("eval_M", "const double *q, const double *p", list(d.mass_matrix), "M", subs)
-    fh = _c_function("eval_h", "const double *q, const double *qd, const double *p", list(d.bias), "h", subs)
-    fi = _c_function("imu_ideal", "const double *q, const double *qd, const double *qdd, const double *p, "
-                     "const double *r, double grav", imu_expressions(spec), "out", subs)
-    return head + fM + "\n" + fh + "\n" + fi + "\n" + _SOLVER
+    """The whole C source of ``cm``'s library: its equations (:mod:`crane_sim.csource`, through the model cache)
+    and the integrator."""
+    return model_cache.c_functions(cm) + "\n" + _SOLVER
 
 
 @functools.lru_cache(maxsize=None)
 def _library(cm: CompiledModel) -> ctypes.CDLL | None:
     if backend_disabled("CRANE_SIM_BACKEND"):
         return None
-    lib = compiled_library(cm.spec.name, generate_source(cm), tuple(_CFLAGS),
+    lib = compiled_library(cm.name, generate_source(cm), tuple(_CFLAGS),
                            cache_dir("CRANE_SIM_CACHE", "crane_sim"))
     if lib is None:
         return None
@@ -379,7 +343,7 @@ def simulate_c(cm: CompiledModel, params: list, q0: np.ndarray, qd0: np.ndarray,
     QD0 = np.ascontiguousarray(np.broadcast_to(qd0, batch + (n,)).reshape(B, n))
     V = np.broadcast_to(values, (steps + 1,) + batch + (na,)).reshape(steps + 1, B, na)
     V = np.ascontiguousarray(np.moveaxis(V, 0, 1))
-    aidx = np.array([cm.spec.actuated[a] for a in axes], dtype=np.intc)
+    aidx = np.array([cm.info.actuated[a] for a in axes], dtype=np.intc)
     mode = np.array([_MODES[m] for m in modes], dtype=np.intc)
     tau = np.array(taus, float)
     amax = np.array(max_accelerations if max_accelerations is not None else [0.0] * na, float)
@@ -412,7 +376,7 @@ def simulate_c(cm: CompiledModel, params: list, q0: np.ndarray, qd0: np.ndarray,
     else:
         r = run(0, B)
     if r:
-        raise FloatingPointError(f"singular mass matrix in the compiled {cm.spec.name} model at step {r - 1}")
+        raise FloatingPointError(f"singular mass matrix in the compiled {cm.name} model at step {r - 1}")
     shape = lambda X, m: np.moveaxis(X, 1, 0).reshape((K,) + batch + (m,))  # noqa: E731
     return shape(Q, n), shape(QD, n), shape(QDD, n), shape(F, na)
 
@@ -434,7 +398,7 @@ class ScalarStepper:
         self._p = np.array([float(p) for p in params])
         self.q, self.qd, self.qdd = np.zeros(n), np.zeros(n), np.zeros(n)
         self.force = np.zeros(max(na, 1))
-        self.aidx = np.array([cm.spec.actuated[a] for a in axes] or [0], dtype=np.intc)
+        self.aidx = np.array([cm.info.actuated[a] for a in axes] or [0], dtype=np.intc)
         self.mode = np.zeros(max(na, 1), dtype=np.intc)
         self.u, self.tau, self.amax = np.zeros(max(na, 1)), np.zeros(max(na, 1)), np.zeros(max(na, 1))
         es = np.array([[e.index, e.position_min, e.position_max, e.stiffness, e.damping, e.max_force]
@@ -496,7 +460,7 @@ class ScalarStepper:
         r = self.lib.advance_sampled(nc, chunks_ptr, float(dt), *p0, self._na, *p1, self._ne, *p2, r_ptr,
                                      float(gravity), imu_ptr)
         if r:
-            raise FloatingPointError(f"singular mass matrix in the compiled {self.cm.spec.name} model")
+            raise FloatingPointError(f"singular mass matrix in the compiled {self.cm.name} model")
         for i, drive in (motors or {}).items():
             drive.set_c_state(self.motor_state[i])
         return self.q.copy(), self.qd.copy(), self.qdd.copy(), dict(zip(self.axes, self.force.tolist())), \
@@ -515,7 +479,7 @@ class ScalarStepper:
             r = self.lib.advance_forced(int(steps), float(dt), *p0, self._na, *p1, self._ne, *p2,
                                         self._gext_ptr)
         if r:
-            raise FloatingPointError(f"singular mass matrix in the compiled {self.cm.spec.name} model")
+            raise FloatingPointError(f"singular mass matrix in the compiled {self.cm.name} model")
         for i, drive in (motors or {}).items():
             drive.set_c_state(self.motor_state[i])
         return self.q.copy(), self.qd.copy(), self.qdd.copy(), dict(zip(self.axes, self.force.tolist()))

@@ -9,7 +9,8 @@ dissipation function and which coordinate each axis drives. The equations of mot
 follow by Lagrange's equations. The symbolic work is done by sympy (a well-kept, widely used computer-algebra
 library — it beats a hand-written Lagrange derivation per model, whose sign slips are exactly what the printed
 appendix of [alfares] shows) exactly once per model structure, then lambdified to numpy with common-subexpression
-elimination and cached. The numeric functions broadcast over any leading batch shape (scenarios).
+elimination (:mod:`crane_sim.compiled_model`); :mod:`crane_sim.model_cache` stores the result on disk, so each
+structure is derived once per machine. The numeric functions broadcast over any leading batch shape (scenarios).
 
 World frame: x along the trolley girder, y along the rails, z up (REP-103); gravity is -g e_z.
 """
@@ -19,8 +20,9 @@ import functools
 from dataclasses import dataclass, field
 from typing import Callable, Sequence
 
-import numpy as np
 import sympy as sp
+
+from .compiled_model import CompiledModel, ModelInfo
 
 
 @dataclass(frozen=True, eq=False)
@@ -116,93 +118,14 @@ def _lambdify(args: Sequence[sp.Symbol], exprs: Sequence[sp.Expr]) -> Callable[.
     return sp.lambdify(list(args), list(exprs), modules="numpy", cse=True)
 
 
-def _stack(values: list, shape: tuple[int, ...], batch: tuple[int, ...]) -> np.ndarray:
-    """Entries (scalars or arrays of the batch shape) -> array batch + shape."""
-    if not batch:
-        return np.array(values, dtype=float).reshape(shape)
-    out = np.empty(batch + (len(values),))
-    for i, v in enumerate(values):
-        out[..., i] = v
-    return out.reshape(batch + shape)
+def model_info(spec: ModelSpec, key: str = "") -> ModelInfo:
+    return ModelInfo(spec.name, spec.coordinate_names, tuple(str(p) for p in spec.parameters), dict(spec.actuated),
+                     spec.hook, tuple(spec.ropes), key)
 
 
-@dataclass(frozen=True, eq=False)
-class CompiledModel:
-    """Numpy functions of a derived model. Arrays: q, qd (..., n); params (..., k) or a tuple of k arrays."""
-
-    spec: ModelSpec
-    derived: Derived
-    _M: Callable
-    _h: Callable
-    _T: Callable
-    _V: Callable
-    _points: dict[str, tuple[Callable, Callable, Callable]]  #: body -> (p, J, Jdot qd)
-    _frames: dict[str, tuple[Callable, Callable, Callable]]  #: body -> (R, W, Wdot qd), omega = W qd
-    _ropes: dict[str, tuple[Callable, Callable]]  #: rope -> (e, J_e)
-
-    @property
-    def n(self) -> int:
-        return len(self.spec.coordinates)
-
-    @functools.cached_property
-    def parameter_names(self) -> tuple[str, ...]:
-        return tuple(str(p) for p in self.spec.parameters)
-
-    @staticmethod
-    def _args(q: np.ndarray, qd: np.ndarray | None, params: Sequence) -> list:
-        a = [q[..., i] for i in range(q.shape[-1])]
-        if qd is not None:
-            a += [qd[..., i] for i in range(qd.shape[-1])]
-        return a + list(params)
-
-    @staticmethod
-    def _batch(q: np.ndarray, params: Sequence) -> tuple[int, ...]:
-        if q.ndim == 1 and not any(isinstance(p, np.ndarray) and p.ndim for p in params):
-            return ()
-        return np.broadcast_shapes(q.shape[:-1], *(np.shape(p) for p in params))
-
-    def mass_matrix(self, q: np.ndarray, params: Sequence) -> np.ndarray:
-        return _stack(self._M(*self._args(q, None, params)), (self.n, self.n), self._batch(q, params))
-
-    def bias(self, q: np.ndarray, qd: np.ndarray, params: Sequence) -> np.ndarray:
-        return _stack(self._h(*self._args(q, qd, params)), (self.n,), self._batch(q, params))
-
-    def kinetic(self, q: np.ndarray, qd: np.ndarray, params: Sequence) -> np.ndarray:
-        return _stack(self._T(*self._args(q, qd, params)), (), self._batch(q, params))
-
-    def potential(self, q: np.ndarray, params: Sequence) -> np.ndarray:
-        return _stack(self._V(*self._args(q, None, params)), (), self._batch(q, params))
-
-    def point(self, body: str, q: np.ndarray, qd: np.ndarray, params: Sequence):
-        """Position (…,3), Jacobian (…,3,n) and the velocity-product term J' q' (…,3) of a body's centre."""
-        fp, fJ, fJd = self._points[body]
-        b = self._batch(q, params)
-        return (_stack(fp(*self._args(q, None, params)), (3,), b),
-                _stack(fJ(*self._args(q, None, params)), (3, self.n), b),
-                _stack(fJd(*self._args(q, qd, params)), (3,), b))
-
-    def point_jacobian(self, body: str, q: np.ndarray, params: Sequence) -> np.ndarray:
-        """Jacobian (…,3,n) of a body's centre alone (what a force on it needs)."""
-        return _stack(self._points[body][1](*self._args(q, None, params)), (3, self.n), self._batch(q, params))
-
-    def frame(self, body: str, q: np.ndarray, qd: np.ndarray, params: Sequence):
-        """R_world_body (…,3,3), W (…,3,n) with omega = W q', and W' q' (…,3)."""
-        fR, fW, fWd = self._frames[body]
-        b = self._batch(q, params)
-        return (_stack(fR(*self._args(q, None, params)), (3, 3), b),
-                _stack(fW(*self._args(q, None, params)), (3, self.n), b),
-                _stack(fWd(*self._args(q, qd, params)), (3,), b))
-
-    def rope(self, name: str, q: np.ndarray, params: Sequence):
-        """Unit vector down a rope (…,3) and its Jacobian (…,3,n)."""
-        fe, fJ = self._ropes[name]
-        b = self._batch(q, params)
-        return (_stack(fe(*self._args(q, None, params)), (3,), b),
-                _stack(fJ(*self._args(q, None, params)), (3, self.n), b))
-
-
-def compile_spec(spec: ModelSpec) -> CompiledModel:
-    """Derive and lambdify; call through :func:`compiled` to cache per model structure."""
+def compile_spec(spec: ModelSpec, key: str = "") -> CompiledModel:
+    """Derive and lambdify (numpy, with common-subexpression elimination). Processes get their models through
+    :func:`crane_sim.model_cache.compiled`, which does this once per model structure and machine."""
     d = derive(spec)
     q, qd, p = list(spec.coordinates), list(spec.velocities), list(spec.parameters)
     aq, aqd = q + p, q + qd + p
@@ -217,11 +140,8 @@ def compile_spec(spec: ModelSpec) -> CompiledModel:
                               _lambdify(aqd, list(time_derivative(W, q, qd) * sp.Matrix(qd))))
     for name, e in spec.ropes.items():
         ropes[name] = (_lambdify(aq, list(e)), _lambdify(aq, list(e.jacobian(q))))
-    return CompiledModel(spec, d, _lambdify(aq, list(d.mass_matrix)), _lambdify(aqd, list(d.bias)),
-                         _lambdify(aqd, [d.kinetic]), _lambdify(aq, [d.potential]), points, frames, ropes)
-
-
-@functools.lru_cache(maxsize=None)
-def compiled(builder: Callable[..., ModelSpec], *options) -> CompiledModel:
-    """Cached :func:`compile_spec` of ``builder(*options)`` (one derivation per structure and process)."""
-    return compile_spec(builder(*options))
+    cm = CompiledModel(model_info(spec, key), lambda: spec, _lambdify(aq, list(d.mass_matrix)),
+                       _lambdify(aqd, list(d.bias)), _lambdify(aqd, [d.kinetic]), _lambdify(aq, [d.potential]),
+                       points, frames, ropes)
+    cm.__dict__["derived"] = d  # (functools.cached_property's slot: no second derivation)
+    return cm

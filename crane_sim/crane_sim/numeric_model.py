@@ -21,7 +21,7 @@ from typing import Mapping, Union
 import numpy as np
 
 from .kinematics import HookKinematics
-from .derivation import CompiledModel
+from .compiled_model import CompiledModel
 
 FORCE, ACCELERATION = "force", "acceleration"
 
@@ -69,7 +69,7 @@ class CraneModel:
     # ---- structure ---------------------------------------------------------------------------------------
     @property
     def coordinate_names(self) -> tuple[str, ...]:
-        return self.compiled.spec.coordinate_names
+        return self.compiled.info.coordinate_names
 
     @property
     def n(self) -> int:
@@ -78,14 +78,14 @@ class CraneModel:
     @property
     def axes(self) -> tuple[str, ...]:
         """Actuated axes (trolley, bridge, hoist) of this model, including locked ones."""
-        return tuple(self.compiled.spec.actuated)
+        return tuple(self.compiled.info.actuated)
 
     def index(self, coordinate: str) -> int:
         return self.coordinate_names.index(coordinate)
 
     def axis_index(self, axis: str) -> int:
         try:
-            return self.compiled.spec.actuated[axis]
+            return self.compiled.info.actuated[axis]
         except KeyError:
             raise KeyError(f"model '{self.name}' has no axis '{axis}' (has: {', '.join(self.axes)})") from None
 
@@ -209,7 +209,7 @@ class CraneModel:
             out["rope_rate"] = np.zeros(q.shape[:-1])
         out["hoist"], out["hoist_velocity"] = out["rope_length"], out["rope_rate"]
         for rope, prefix in (("rope", ""), ("sling", "load_")):
-            if rope not in self.compiled.spec.ropes:
+            if rope not in self.compiled.info.ropes:
                 continue
             e, J = self.compiled.rope(rope, q, self.pvec)
             ed = np.einsum("...ij,...j->...i", J, qd)
@@ -256,11 +256,11 @@ class CraneModel:
         """What :meth:`crane_state_floats` reads where: ((key, velocity key, index | None) per travel axis, the
         hoist index | None, (e, J_e, keys, is the rope) per rope, the twist index | None); kept on the model."""
         c = self.compiled
-        act, names = c.spec.actuated, c.spec.coordinate_names
+        act, names = c.info.actuated, c.info.coordinate_names
         axes = tuple((a, f"{a}_velocity", act.get(a)) for a in ("trolley", "bridge"))
         ropes = tuple((*c._ropes[r], tuple((f"{prefix}sway_{ax}", f"{prefix}sway_{ax}_rate") for ax in "xy"),
                        r == "rope")
-                      for r, prefix in (("rope", ""), ("sling", "load_")) if r in c.spec.ropes)
+                      for r, prefix in (("rope", ""), ("sling", "load_")) if r in c.info.ropes)
         plan = (axes, act.get("hoist"), ropes, names.index("twist") if "twist" in names else None)
         object.__setattr__(self, "_fplan", plan)
         return plan
@@ -268,7 +268,7 @@ class CraneModel:
     def hook_kinematics(self, q, qd, qdd) -> HookKinematics:
         """World-frame kinematics of the hook point and frame (single pendulums: the rope end = load point)."""
         q, qd, qdd = (np.asarray(a, float) for a in (q, qd, qdd))
-        hook = self.compiled.spec.hook
+        hook = self.compiled.info.hook
         p, J, Jdqd = self.compiled.point(hook, q, qd, self.pvec)
         R, W, Wdqd = self.compiled.frame(hook, q, qd, self.pvec)
         mv = lambda A, x: np.einsum("...ij,...j->...i", A, x)  # noqa: E731

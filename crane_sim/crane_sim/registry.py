@@ -18,8 +18,7 @@ from typing import Union
 
 from crane_description import Crane, load
 
-from . import model_specs
-from .derivation import compiled
+from .model_cache import compiled
 from .numeric_model import CraneModel
 
 MODEL_NAMES = ("planar", "planar_hoist", "gantry_3d", "double_pendulum")
@@ -62,11 +61,11 @@ def make_model(crane: Union[str, Crane], model: str = "planar", *, rope_length: 
     locked: list[str] = []
     fixed: float | None = None
     if model == "planar":
-        comp = compiled(model_specs.planar)
+        comp = compiled("planar")
         p = dict(m_t=_mass(c.trolley), m_p=float(c.payload.mass) + hook_mass, l=l, c_x=k * _visc(c.trolley))
         fixed = l
     elif model == "planar_hoist":
-        comp = compiled(model_specs.planar_hoist)
+        comp = compiled("planar_hoist")
         p = dict(m_t=_mass(c.trolley), m_h=_mass(c.hoist), m_p=float(c.payload.mass) + hook_mass,
                  c_x=k * _visc(c.trolley), c_l=k * _visc(c.hoist), l0=l)
         if c.hoist is None:
@@ -76,7 +75,7 @@ def make_model(crane: Union[str, Crane], model: str = "planar", *, rope_length: 
         use_twist = (c.rope.twist_stiffness > 0 and Ia > 0) if twist is None else bool(twist)
         if use_twist and Ia <= 0:
             raise ValueError("gantry_3d twist needs a payload axial inertia (payload.inertia_axial > 0)")
-        comp = compiled(model_specs.gantry_3d, use_twist)
+        comp = compiled("gantry_3d", use_twist)
         p = dict(m_t=_mass(c.trolley), m_b=_mass(c.bridge), m_h=_mass(c.hoist), m_p=float(c.payload.mass) + hook_mass,
                  I_t=float(c.payload.inertia_transverse), I_a=Ia, Q=float(c.rope.twist_stiffness),
                  c_x=k * _visc(c.trolley), c_y=k * _visc(c.bridge), c_l=k * _visc(c.hoist), l0=l)
@@ -84,7 +83,7 @@ def make_model(crane: Union[str, Crane], model: str = "planar", *, rope_length: 
     elif model == "double_pendulum":
         if c.hook is None:
             raise ValueError(f"double_pendulum needs a crane with a hook block (crane '{c.name}' has no 'hook')")
-        comp = compiled(model_specs.double_pendulum)
+        comp = compiled("double_pendulum")
         p = dict(m_t=_mass(c.trolley), m_b=_mass(c.bridge), m_k=hook_mass, m_p=float(c.payload.mass), l=l,
                  l2=float(c.hook.sling_length), c_x=k * _visc(c.trolley), c_y=k * _visc(c.bridge),
                  b1=float(rope_damping), b2=float(sling_damping))
