@@ -91,6 +91,15 @@ class Proc:
     popen: subprocess.Popen
     log_path: Path
     stopped_by_us: bool = False
+    started: float = field(default_factory=time.monotonic)
+
+    def cpu_s(self) -> float | None:
+        """User + system CPU of the process so far (Linux /proc), None when it is gone."""
+        try:
+            fields = Path(f"/proc/{self.pid}/stat").read_text().rsplit(")", 1)[1].split()
+            return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+        except (OSError, IndexError, ValueError):
+            return None
 
     @property
     def pid(self) -> int:
@@ -150,8 +159,15 @@ class Harness:
                                f"{proc.tail()}") from None
 
     def stop(self, proc: Proc, timeout_s: float = 5.0) -> int | None:
-        """SIGINT, then SIGTERM, then SIGKILL to the process's own group (by PID)."""
+        """SIGINT, then SIGTERM, then SIGKILL to the process's own group (by PID).
+
+        With ``$CRANE_TEST_CPU_LOG`` set, a line per process goes to that file first: name, CPU seconds, seconds
+        alive, the current test (what the suite's time budget is spent on)."""
         proc.stopped_by_us = True
+        if os.environ.get("CRANE_TEST_CPU_LOG") and proc.alive():
+            with open(os.environ["CRANE_TEST_CPU_LOG"], "a") as f:
+                f.write(f"{proc.name}\t{proc.cpu_s()}\t{time.monotonic() - proc.started:.2f}\t"
+                        f"{os.environ.get('PYTEST_CURRENT_TEST', '')}\n")
         for sig, wait in ((signal.SIGINT, timeout_s), (signal.SIGTERM, 2.0), (signal.SIGKILL, 2.0)):
             if not proc.alive():
                 break
