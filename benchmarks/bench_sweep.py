@@ -1,12 +1,19 @@
 """Benchmark of the robustness-map sweep (issue 19 goals): the CPU cost of one point (hoang_lab, a 20 s closed
-loop at 20 ms, pendulum EKF on the 200 Hz hook IMU, 1 kHz physics, ZVD 2 m + partial_state), its cProfile hot
-spots per package, the throughput of a LocalCluster with 2 workers vs 1, and the extrapolation of a 10,000-point
-map of hoang_lab to N workers from the measured per-point cost and per-task scheduler overhead.
+loop at 20 ms, pendulum EKF on the 200 Hz hook IMU, 1 kHz physics, ZVD 2 m + partial_state) and its cProfile hot
+spots per package; then rounds of in-process CPU per point / LocalCluster with 1 worker / with 2 workers (each
+round at one load; the speed-up is taken per round), with the CPU per point split into the thread that ran the
+closed loop, the worker process (dask's threads included) and this process (client, scheduler, nannies); then a
+slice of the real 10,080-point map (crane_sweep/specs/hoang_map.yaml, evenly spread over it) through the sweep's
+own engine, and the map's minutes extrapolated to N workers from its measured per-point cost, start-up and
+per-task round trip.
 
-    ./crane shell -c "python benchmarks/bench_sweep.py [--points 8] [--repeats 3] [--skip-cluster] [--json out.json]
+    ./crane shell -c "python benchmarks/bench_sweep.py [--points 48] [--batch-size 8] [--rounds 2] [--repeats 3]
+                      [--map-points 96] [--compare-dask-defaults] [--skip-cluster] [--json out.json]
                       [--gust-force 0.4]"
 
-``--gust-force F``: the point with a 1 s gust of F newtons 2 s after the start (a force hook on the plant).
+``--compare-dask-defaults``: every round also on a cluster with dask's own settings (the profiler, 20 ms ticks)
+instead of ``engine.LOCAL_CLUSTER_CONFIG``. ``--gust-force F``: the point with a 1 s gust of F newtons 2 s after
+the start (a force hook on the plant).
 
 Prints the load average too: the 2-worker figure needs two idle cores. Never fails on timing.
 """
@@ -15,15 +22,18 @@ import cProfile
 import io
 import os
 import pstats
+import statistics
 import sys
 import time
 from dataclasses import replace
+from pathlib import Path
 
 from crane_sweep import engine, jsonout
 from crane_sweep.point import PointSpec, run_point, run_points
 
 POINT = PointSpec(crane="hoang_lab", distance=2.0, method="zvd", law="partial_state", estimator="pendulum",
                   control_period=0.02, physics_dt=1e-3, duration=20.0)
+MAP_SPEC = Path(__file__).resolve().parents[1] / "crane_sweep" / "specs" / "hoang_map.yaml"
 #: where a control step spends its time (cumulative, profiler time)
 ENTRY_POINTS = {"estimator: Estimator.imu_batch (per step)": ("crane_estimator", "imu_batch"),
                 "estimator: Estimator.imu (special samples)": ("crane_estimator", "imu"),
@@ -39,12 +49,12 @@ PACKAGES = ("crane_estimator", "crane_sim", "crane_controller", "crane_planner",
             "crane_bringup", "numpy", "scipy")
 
 
-def cpu_per_point(repeats: int) -> list[float]:
-    run_point(POINT)  # imports, plant set-up caches
+def cpu_per_point(repeats: int, seed0: int = 0) -> list[float]:
+    run_point(POINT)  # imports, plant set-up caches (once per process)
     out = []
     for k in range(repeats):
         t = time.process_time()
-        r = run_point(replace(POINT, seed=k))
+        r = run_point(replace(POINT, seed=seed0 + k))
         out.append(time.process_time() - t)
         assert r.ok, r.error
     return out
@@ -75,35 +85,194 @@ def profile() -> tuple[dict[str, float], str, float]:
 
 
 def timed_points(specs):
-    """A task that also returns its process CPU time (s)."""
-    t = time.process_time()
+    """A task: its rows and the CPU (s) of the thread that ran it (the closed loop alone, no dask thread)."""
+    t = time.thread_time()
     rows = run_points(specs)
-    return rows, time.process_time() - t
+    return rows, time.thread_time() - t
 
 
-def throughput(workers: int, n_points: int) -> dict:
-    specs = [replace(POINT, seed=1000 + k) for k in range(n_points)]
-    with engine.Cluster(None, workers, dashboard=False, quiet=True) as c:
-        warm = c.client.map(run_points, [[replace(POINT, seed=5000 + k)] for k in range(workers)], pure=False)
-        c.client.gather(warm)  # imports and caches on every worker
+def _cpu(proc) -> float:
+    t = proc.cpu_times()
+    return t.user + t.system
+
+
+class Measured:
+    """A LocalCluster as the sweep starts it (``dask_defaults``: dask's own settings instead of
+    engine.LOCAL_CLUSTER_CONFIG), its start-up and per-worker warm-up timed; :meth:`run` maps batches and counts
+    the CPU of the worker processes (every thread) and of this process (client, scheduler, nannies)."""
+
+    def __init__(self, workers: int, dask_defaults: bool = False) -> None:
+        import psutil
+
+        saved = engine.LOCAL_CLUSTER_CONFIG
+        if dask_defaults:
+            engine.LOCAL_CLUSTER_CONFIG = {}
         t0 = time.perf_counter()
-        futs = c.client.map(timed_points, [[s] for s in specs], pure=False)
-        done = c.client.gather(futs)
+        try:
+            self.c = engine.Cluster(None, workers, dashboard=False, quiet=True)
+        finally:
+            engine.LOCAL_CLUSTER_CONFIG = saved
+        self.start_s = time.perf_counter() - t0
+        t0 = time.perf_counter()  # imports and plant caches, once per worker
+        self.c.client.gather(self.c.client.map(run_points, [[replace(POINT, seed=5000 + k)] for k in range(workers)],
+                                               pure=False))
+        self.warm_s = time.perf_counter() - t0
+        self.workers = workers
+        self.procs = [psutil.Process(pid) for pid in self.c.client.run(os.getpid).values()]
+        self.me = psutil.Process()
+
+    def run(self, specs: list[PointSpec], batch: int) -> dict:
+        w0, m0 = sum(_cpu(p) for p in self.procs), _cpu(self.me)
+        t0 = time.perf_counter()
+        done = self.c.client.gather(self.c.client.map(timed_points, engine.batches(specs, batch), pure=False))
         wall = time.perf_counter() - t0
-        worker_cpu = sum(d[1] for d in done) / n_points
-        # scheduler round trip of an empty task (the per-task overhead a batch amortises)
-        t1 = time.perf_counter()
-        c.client.gather(c.client.map(len, [[]] * 50, pure=False))
-        overhead = (time.perf_counter() - t1) / 50
-    return {"workers": workers, "points": n_points, "wall_s": wall, "points_per_s": n_points / wall,
-            "empty_task_s": overhead, "worker_cpu_per_point_s": worker_cpu}
+        w1, m1 = sum(_cpu(p) for p in self.procs), _cpu(self.me)
+        n = len(specs)
+        assert all(r["error"] == "" for d in done for r in d[0]), [r["error"] for d in done for r in d[0]]
+        return {"workers": self.workers, "points": n, "batch": batch, "wall_s": wall, "points_per_s": n / wall,
+                "task_thread_cpu_per_point_s": sum(d[1] for d in done) / n,
+                "worker_process_cpu_per_point_s": (w1 - w0) / n, "client_process_cpu_per_point_s": (m1 - m0) / n,
+                "start_s": self.start_s, "warm_s": self.warm_s}
+
+    def empty_task_s(self) -> float:
+        """Scheduler round trip of an empty task (the per-task overhead a batch amortises)."""
+        t0 = time.perf_counter()
+        self.c.client.gather(self.c.client.map(len, [[]] * 50, pure=False))
+        return (time.perf_counter() - t0) / 50
+
+    def close(self) -> None:
+        self.c.close()
+
+
+def throughput(workers: int, n_points: int, batch: int, seed0: int, dask_defaults: bool = False) -> dict:
+    m = Measured(workers, dask_defaults=dask_defaults)
+    try:
+        out = m.run([replace(POINT, seed=seed0 + k) for k in range(n_points)], batch)
+        out["empty_task_s"] = m.empty_task_s()
+    finally:
+        m.close()
+    return out
+
+
+def _line(r: dict) -> str:
+    return (f"{r['workers']} worker(s): {r['wall_s']:5.1f} s wall, {r['points_per_s']:.2f} pt/s; CPU per point: "
+            f"task thread {r['task_thread_cpu_per_point_s']:.3f}, worker process "
+            f"{r['worker_process_cpu_per_point_s']:.3f}, client+scheduler+nannies "
+            f"{r['client_process_cpu_per_point_s']:.3f} s")
+
+
+def cluster_rounds(args) -> dict:
+    """Rounds of: in-process CPU per point, 1 worker, 2 workers (order alternating), so every figure of a round
+    is measured at the same load; the speed-up is taken per round."""
+    variants = [("sweep", False)] + ([("dask defaults", True)] if args.compare_dask_defaults else [])
+    rounds = []
+    for k in range(args.rounds):
+        seed0 = 1000 + 100 * k
+        rnd = {"load_start": os.getloadavg()[0], "in_process_cpu_s": cpu_per_point(args.repeats, seed0)}
+        for name, defaults in variants:
+            order = (1, 2) if k % 2 == 0 else (2, 1)
+            res = {w: throughput(w, args.points, args.batch_size, seed0, defaults) for w in order}
+            rnd[name] = {"one": res[1], "two": res[2], "speedup": res[2]["points_per_s"] / res[1]["points_per_s"]}
+        rnd["load_end"] = os.getloadavg()[0]
+        print(f"\nround {k + 1}/{args.rounds} (load {rnd['load_start']:.2f} -> {rnd['load_end']:.2f}), "
+              f"{args.points} points of the benchmark point, {args.batch_size} per task; in process CPU per point "
+              f"median {_median(rnd['in_process_cpu_s']):.3f} s")
+        for name, _ in variants:
+            v = rnd[name]
+            print(f"  cluster settings: {name}")
+            print(f"    {_line(v['one'])}\n    {_line(v['two'])}\n    speed-up 2 vs 1: {v['speedup']:.2f}x")
+        rounds.append(rnd)
+    return {"rounds": rounds}
+
+
+def map_slice(n_points: int, workers: int) -> dict:
+    """``n_points`` spread evenly over hoang_map.yaml (every method x law, rope and payload), in its batch size,
+    on a LocalCluster as ``sweep`` runs it (engine.Cluster + engine.run_dask); plus a quarter of them in process."""
+    from crane_sweep.spec import load_sweep
+
+    sweep = load_sweep(MAP_SPEC)
+    stride = max(1, len(sweep.points) // n_points)
+    specs = sweep.points[::stride][:n_points]
+    load0 = os.getloadavg()[0]
+    inproc = []
+    for s in specs[::4]:
+        t = time.process_time()
+        run_points([s])
+        inproc.append(time.process_time() - t)
+    m = Measured(workers)
+    try:
+        r = m.run(specs, sweep.batch_size)
+        r["empty_task_s"] = m.empty_task_s()
+    finally:
+        m.close()
+    r.update({"map_points": len(sweep.points), "in_process_cpu_per_point_s": statistics.median(inproc),
+              "load_start": load0, "load_end": os.getloadavg()[0]})
+    return r
+
+
+def extrapolate(sl: dict) -> dict:
+    """The map's minutes on N workers: from the worker-process CPU per point of the map's own points (N free cores,
+    the scheduler elsewhere: + its per-task round trip), and from the wall per point measured here."""
+    n_map, tasks = sl["map_points"], sl["map_points"] / sl["batch"]
+    fixed = sl["start_s"] + sl["warm_s"]
+    cpu_pt, wall_pt = sl["worker_process_cpu_per_point_s"], sl["wall_s"] / sl["points"] * sl["workers"]
+    table = {}
+    for n in (1, 2, 4, 8, 16, 32, 64):
+        table[n] = {"from_cpu_min": (fixed + n_map * cpu_pt / n + tasks * sl["empty_task_s"]) / 60,
+                    "from_wall_min": (fixed + n_map * wall_pt / n) / 60}
+    return table
+
+
+def _median(xs) -> float:
+    return statistics.median(xs) if xs else float("nan")
+
+
+def summarize(rounds: list[dict]) -> dict:
+    inproc = [c for r in rounds for c in r["in_process_cpu_s"]]
+    out = {"in_process_cpu_median_s": _median(inproc)}
+    print(f"\nsummary over {len(rounds)} round(s):")
+    print(f"  CPU per point in process: median {out['in_process_cpu_median_s']:.3f} s (goal <= 0.3 s)")
+    for name in [k for k in ("sweep", "dask defaults") if k in rounds[0]]:
+        speedups = [r[name]["speedup"] for r in rounds]
+        two = [r[name]["two"] for r in rounds]
+        fig = {key: _median([t[f"{key}_cpu_per_point_s"] for t in two])
+               for key in ("task_thread", "worker_process", "client_process")}
+        out[name] = {"speedups": speedups, "two_workers_cpu_per_point_s": fig}
+        print(f"  cluster settings '{name}': speed-up 2 workers vs 1 {', '.join(f'{x:.2f}x' for x in speedups)} "
+              f"(goal >= 1.7x); CPU per point on 2 workers (medians): task thread {fig['task_thread']:.3f} s, "
+              f"worker process {fig['worker_process']:.3f} s, + client/scheduler/nannies {fig['client_process']:.3f} s")
+    return out
+
+
+def print_map(sl: dict, table: dict) -> None:
+    print(f"\nhoang_map.yaml slice: {sl['points']} of its {sl['map_points']} points (evenly spread: every method x "
+          f"law, rope, payload), batch {sl['batch']}, {sl['workers']} workers (load {sl['load_start']:.2f} -> "
+          f"{sl['load_end']:.2f}):")
+    print(f"  cluster start {sl['start_s']:.1f} s, warm-up (first point per worker) {sl['warm_s']:.1f} s, "
+          f"{sl['wall_s']:.1f} s wall for the slice ({sl['points_per_s']:.2f} pt/s), "
+          f"empty-task round trip {1e3 * sl['empty_task_s']:.1f} ms")
+    print(f"  CPU per point: in process {sl['in_process_cpu_per_point_s']:.3f} s (median of {sl['points'] // 4}), "
+          f"task thread {sl['task_thread_cpu_per_point_s']:.3f} s, worker process "
+          f"{sl['worker_process_cpu_per_point_s']:.3f} s, + client/scheduler/nannies "
+          f"{sl['client_process_cpu_per_point_s']:.3f} s (means)")
+    print(f"\n{sl['map_points']}-point map (hoang_map.yaml) extrapolated, start-up and warm-up included:")
+    print("  workers  from worker CPU/point (a free core each)  from wall/point measured here")
+    for n, v in table.items():
+        here = "  <- this machine" if n == sl["workers"] else ""
+        print(f"  {n:>7}  {v['from_cpu_min']:14.1f} min {v['from_wall_min']:30.1f} min{here}")
+    print(f"  goal: <= 30 min here ({sl['workers']} workers)")
 
 
 def main() -> int:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--repeats", type=int, default=3)
-    ap.add_argument("--points", type=int, default=8, help="points per throughput run")
-    ap.add_argument("--skip-cluster", action="store_true")
+    ap.add_argument("--repeats", type=int, default=3, help="in-process points per round")
+    ap.add_argument("--points", type=int, default=48, help="points per throughput run")
+    ap.add_argument("--batch-size", type=int, default=8, help="points per task in the throughput runs (the map's 8)")
+    ap.add_argument("--rounds", type=int, default=2, help="rounds of in-process / 1 worker / 2 workers")
+    ap.add_argument("--map-points", type=int, default=96, help="points of the hoang_map slice (0: skip it)")
+    ap.add_argument("--compare-dask-defaults", action="store_true",
+                    help="each round also with dask's own cluster settings (not engine.LOCAL_CLUSTER_CONFIG)")
+    ap.add_argument("--skip-cluster", action="store_true", help="in-process CPU and profile only")
     ap.add_argument("--json", default="")
     ap.add_argument("--gust-force", type=float, default=0.0, help="N: a 1 s gust 2 s after the start")
     args = ap.parse_args()
@@ -112,9 +281,8 @@ def main() -> int:
         POINT = replace(POINT, gust_force=args.gust_force, gust_time=2.0, gust_duration=1.0)
     print(f"load average at start: {os.getloadavg()[0]:.2f} (1 min), {os.cpu_count()} cores")
     cpu = cpu_per_point(args.repeats)
-    mean_cpu = sum(cpu) / len(cpu)
-    print(f"per point CPU (hoang_lab, 20 s at 20 ms, pendulum EKF 200 Hz, 1 kHz physics): "
-          f"{', '.join(f'{c:.2f}' for c in cpu)} s; mean {mean_cpu:.2f} s (goal <= 0.3 s)")
+    print(f"per point CPU in process (hoang_lab, 20 s at 20 ms, pendulum EKF 200 Hz, 1 kHz physics): "
+          f"{', '.join(f'{c:.2f}' for c in cpu)} s; median {_median(cpu):.2f} s (goal <= 0.3 s)")
     per_pkg, text, total = profile()
     print(f"\ncProfile, self time per package (total {total:.2f} s under the profiler):")
     entries = per_pkg.pop("entry_points_cumulative")
@@ -127,31 +295,16 @@ def main() -> int:
         print(f"  {k:<44}{v:6.2f} s  {100 * v / total:5.1f} %")
     per_pkg["entry_points_cumulative"] = entries
     print("\n" + text)
-    doc = {"point": POINT.canonical(), "cpu_per_point_s": cpu, "cpu_mean_s": mean_cpu,
-           "profile_self_s": per_pkg, "profile_total_s": total}
+    doc = {"point": POINT.canonical(), "cpu_per_point_s": cpu, "profile_self_s": per_pkg, "profile_total_s": total}
     if not args.skip_cluster:
-        one = throughput(1, args.points)
-        two = throughput(2, args.points)
-        speedup = two["points_per_s"] / one["points_per_s"]
-        print(f"\nLocalCluster, {args.points} points of the benchmark point, one point per task:")
-        for r in (one, two):
-            print(f"  {r['workers']} worker(s): {r['wall_s']:.1f} s wall, {r['points_per_s']:.3f} points/s, "
-                  f"empty-task round trip {1e3 * r['empty_task_s']:.1f} ms")
-        print(f"  speed-up 2 vs 1: {speedup:.2f}x (goal >= 1.7x); load average now {os.getloadavg()[0]:.2f}")
-        cpu_point = two["worker_cpu_per_point_s"]
-        wall_point = 2.0 / two["points_per_s"]
-        task = two["empty_task_s"]
-        print(f"  CPU per point on the workers: {cpu_point:.2f} s; wall per point per worker now {wall_point:.2f} s")
-        print(f"\n10,000-point map (hoang_lab: 6 methods x 2 laws x rope x payload), batch 8, "
-              f"{1e3 * task:.1f} ms per task:")
-        print("  workers  from CPU/point (cores to itself)  from wall/point (this load)")
-        table = {}
-        for n in (1, 2, 4, 8, 16, 32, 64):
-            a = (10000 * cpu_point / n + 1250 * task) / 60
-            b = (10000 * wall_point / n + 1250 * task) / 60
-            table[n] = {"from_cpu_min": a, "from_wall_min": b}
-            print(f"  {n:>7}  {a:12.1f} min {b:24.1f} min")
-        doc.update({"one_worker": one, "two_workers": two, "speedup_2_vs_1": speedup, "map_10000": table})
+        rounds = cluster_rounds(args)["rounds"]
+        doc.update({"rounds": rounds, "summary": summarize(rounds)})
+        if args.map_points:
+            sl = map_slice(args.map_points, 2)
+            table = extrapolate(sl)
+            print_map(sl, table)
+            doc.update({"map_slice": sl, "map_minutes": table})
+        print(f"\nload average at the end: {os.getloadavg()[0]:.2f}")
     if args.json:
         with open(args.json, "w") as f:
             f.write(jsonout.dumps(doc, indent=1))

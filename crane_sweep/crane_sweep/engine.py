@@ -17,6 +17,19 @@ from typing import Callable, Iterable
 
 from .point import PointSpec, run_points
 
+#: dask settings of the LocalCluster the sweep starts (a cluster of your own keeps its own; the README gives the
+#: environment variables). The closed loop is pure CPU; on a 2-core machine every periodic callback of the
+#: scheduler, the nannies and the workers takes from it. Measured (docs/performance.md "Sweep on Dask"): the
+#: worker's statistical profiler (a stack sample every 10 ms) cost 35-50 ms of the worker's CPU per point; the
+#: event-loop tick every 20 ms (only a watchdog for "event loop unresponsive" warnings) was most of an idle
+#: cluster's 52 ms/s in the client process and ~20 ms/s per worker. Neither changes what a task computes.
+LOCAL_CLUSTER_CONFIG = {
+    "distributed.worker.profile.enabled": False,  # the dashboard's Profile tab stays empty
+    "distributed.admin.tick.interval": "1s",  # default 20 ms; the blocked-loop warning limit stays 3 s
+    "distributed.admin.system-monitor.interval": "5s",  # default 500 ms (the dashboard's system plots)
+    "distributed.worker.memory.monitor-interval": "1s",  # default 100 ms (the nanny's memory-limit check)
+}
+
 
 def batches(specs: list[PointSpec], size: int) -> list[list[PointSpec]]:
     size = max(1, int(size))
@@ -37,6 +50,7 @@ class Cluster:
 
     def __init__(self, scheduler: str | None = None, workers: int | None = None, dashboard: bool = True,
                  quiet: bool = False) -> None:
+        import dask
         from distributed import Client, LocalCluster
 
         self.cluster = None
@@ -49,12 +63,16 @@ class Cluster:
             # tasks and closes the cluster in order (one pressed during the few seconds of the start is dropped)
             previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
             try:
-                self.cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                            dashboard_address="127.0.0.1:0" if dashboard else None,
-                                            worker_dashboard_address=None, silence_logs=40)
+                # scheduler, nannies and client read the settings when created; each nanny hands them to its
+                # worker process (also to a restarted one)
+                with dask.config.set(LOCAL_CLUSTER_CONFIG):
+                    self.cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                                                host="127.0.0.1",
+                                                dashboard_address="127.0.0.1:0" if dashboard else None,
+                                                worker_dashboard_address=None, silence_logs=40)
+                    self.client = Client(self.cluster)
             finally:
                 signal.signal(signal.SIGINT, previous)
-            self.client = Client(self.cluster)
         if not quiet:
             link = self.client.dashboard_link if dashboard or scheduler else "(disabled)"
             n = len(self.client.scheduler_info(n_workers=-1).get("workers", {}))
