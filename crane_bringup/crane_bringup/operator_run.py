@@ -10,7 +10,7 @@ from __future__ import annotations
 import json
 import math
 import time
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import yaml
@@ -75,14 +75,33 @@ def session_end(spec: RunSpec) -> float:
     return record_until(spec.operator, setup, actual, shaper)
 
 
-def execute(spec: RunSpec, harness, ros, res, startup_timeout_s: float) -> None:
-    """Start the recorder and controller_node with the script, wait for its end in sim time; fills ``res``."""
+@dataclass
+class Session:
+    """What a session needs before any node starts: the script's rows and file, its end, the recorder's
+    parameters."""
+
+    rows: list[dict]
+    script: Path
+    t_end: float
+    recorder: dict
+
+
+def prepare(spec: RunSpec, bag_dir: str) -> Session:
+    """Write the session's script beside its bag and work out the recorder's parameters."""
+    t_end = session_end(spec)
+    rows, script = write_script(spec, bag_dir)
+    return Session(rows, script, t_end, recorder_params(spec, bag_dir, rows, t_end))
+
+
+def execute(spec: RunSpec, harness, ros, res, startup_timeout_s: float, session: Session) -> None:
+    """Start controller_node with the script (the recorder runs already: :func:`prepare`), wait for the
+    session's end in sim time; fills ``res``."""
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
     from sensor_msgs.msg import JointState
 
     from crane_msgs.msg import ControllerStatus
 
-    from .runner import NodeFailure, _check, _stamp_s, _wait, recording, start_recorder
+    from .runner import NodeFailure, _check, _stamp_s, _wait, recording, wait_recorder
 
     latched = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
     joints = ros.collect(JointState, "/crane/joint_states", latched)
@@ -98,9 +117,8 @@ def execute(spec: RunSpec, harness, ros, res, startup_timeout_s: float) -> None:
     if spec.estimator != "none":
         _wait(ros, harness, lambda: ros.node.count_publishers("/crane/sway") > 0, startup_timeout_s,
               "its sway publisher", "estimator_node")
-    t_end = session_end(spec)
-    rows, script = write_script(spec, res.bag)
-    rec = start_recorder(ros, harness, spec, recorder_params(spec, res.bag, rows, t_end), startup_timeout_s)
+    rows, script, t_end = session.rows, session.script, session.t_end
+    rec = wait_recorder(ros, harness, spec, startup_timeout_s)
     res.plan = {"operator_rows": len(rows), "script": str(script), "session_end": t_end}
     harness.start("crane_controller", "controller_node", params=controller_params(spec, script),
                   name="controller_node")

@@ -66,15 +66,14 @@ def recording(ros, topics) -> bool:
     return all(any(i.node_name == "recorder" for i in ros.node.get_subscriptions_info_by_topic(t)) for t in topics)
 
 
-def start_recorder(ros, harness, spec: RunSpec, params: dict, startup_timeout_s: float):
-    """Start the recorder and wait until it reads the plant's and the estimator's topics. It joins before
-    anything steps (the sim holds t = 0 until the controller answers), so the bag has every IMU sample and state
-    from the start: replaying it re-estimates the run exactly."""
-    rec = harness.start("crane_bringup", "record", params=params, name="record")
+def wait_recorder(ros, harness, spec: RunSpec, startup_timeout_s: float):
+    """Wait until the recorder (started with the plant, see :func:`run_one`) reads the plant's and the
+    estimator's topics. It joins before anything steps (the sim holds t = 0 until the controller answers), so
+    the bag has every IMU sample and state from the start: replaying it re-estimates the run exactly."""
     first = ["/crane/state_truth", "/crane/joint_states", "/crane/hook/imu"] + \
         (["/crane/sway"] if spec.estimator != "none" else [])
     _wait(ros, harness, lambda: recording(ros, first), startup_timeout_s, "its subscriptions", "record")
-    return rec
+    return next(p for p in harness.procs if p.name == "record")
 
 
 def _wait(ros, harness: Harness, pred, timeout_s: float, what: str, node: str) -> None:
@@ -167,11 +166,19 @@ def run_one(spec: RunSpec, bag_dir: str, domain: int, log_dir: str, startup_time
         if spec.estimator != "none":
             harness.start("crane_estimator", "estimator_node", params=stack.estimator_params(spec),
                           name="estimator_node")
-        ros = RosProbe(domain, name="run_scenario")
+        # the recorder starts with them (its start-up overlaps theirs); nothing steps before the controller
+        session = None
         if spec.operator:
+            from .operator_run import prepare
+
+            session = prepare(spec, res.bag)
+        harness.start("crane_bringup", "record", name="record",
+                      params=session.recorder if session else stack.recorder_params(spec, res.bag))
+        ros = RosProbe(domain, name="run_scenario")
+        if session is not None:
             from .operator_run import execute
 
-            execute(spec, harness, ros, res, startup_timeout_s)
+            execute(spec, harness, ros, res, startup_timeout_s, session)
         else:
             _execute(spec, harness, ros, res, startup_timeout_s, kill_after_s, kill_node)
         recorder = next((p for p in harness.procs if p.name == "record"), None)
@@ -187,13 +194,10 @@ def run_one(spec: RunSpec, bag_dir: str, domain: int, log_dir: str, startup_time
         res.log_tail = traceback.format_exc(limit=5)
         recorder = next((p for p in harness.procs if p.name == "record"), None)
     finally:
-        # the controller first (the sim then waits), then the recorder (finalizes the bag), then the rest
-        for name in ("controller_node", "record", "estimator_node", "planner_node", "sim_node", "drive_bridge",
-                     "vfd_sim"):
-            for p in harness.procs:
-                if p.name == name and p.alive():
-                    harness.stop(p, timeout_s=10.0)
-        harness.stop_all()
+        # the controller first (the sim then waits: nothing more happens), then the rest at once (the recorder
+        # finalizes its bag meanwhile; their shutdowns overlap)
+        harness.stop_together([p for p in harness.procs if p.name == "controller_node"], timeout_s=10.0)
+        harness.stop_together([p for p in harness.procs if p.alive()], timeout_s=10.0)
         if ros is not None:
             try:
                 ros.close()
@@ -243,7 +247,7 @@ def _execute(spec: RunSpec, harness: Harness, ros, res: RunResult, startup_timeo
     if spec.estimator != "none":
         _wait(ros, harness, lambda: ros.node.count_publishers("/crane/sway") > 0, startup_timeout_s,
               "its sway publisher", "estimator_node")
-    rec = start_recorder(ros, harness, spec, stack.recorder_params(spec, res.bag), startup_timeout_s)
+    rec = wait_recorder(ros, harness, spec, startup_timeout_s)
     # plan while the sim still holds t = 0 (nothing steps before the controller answers): the plan starts at
     # the resting state, and the move starts a short, load-independent time after t = 0 (the controller's
     # start-up), so disturbances given in sim time (a gust "during the move") meet the move where intended

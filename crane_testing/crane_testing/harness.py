@@ -159,27 +159,35 @@ class Harness:
                                f"{proc.tail()}") from None
 
     def stop(self, proc: Proc, timeout_s: float = 5.0) -> int | None:
-        """SIGINT, then SIGTERM, then SIGKILL to the process's own group (by PID).
+        """SIGINT, then SIGTERM, then SIGKILL to the process's own group (by PID)."""
+        self.stop_together([proc], timeout_s)
+        return proc.popen.poll()
+
+    def stop_together(self, procs: list[Proc], timeout_s: float = 5.0) -> None:
+        """:meth:`stop` for several processes at once: each signal goes to every one still running, then all are
+        waited for (their shutdowns overlap).
 
         With ``$CRANE_TEST_CPU_LOG`` set, a line per process goes to that file first: name, CPU seconds, seconds
         alive, the current test (what the suite's time budget is spent on)."""
-        proc.stopped_by_us = True
-        if os.environ.get("CRANE_TEST_CPU_LOG") and proc.alive():
-            with open(os.environ["CRANE_TEST_CPU_LOG"], "a") as f:
-                f.write(f"{proc.name}\t{proc.cpu_s()}\t{time.monotonic() - proc.started:.2f}\t"
-                        f"{os.environ.get('PYTEST_CURRENT_TEST', '')}\n")
+        for proc in procs:
+            proc.stopped_by_us = True
+            if os.environ.get("CRANE_TEST_CPU_LOG") and proc.alive():
+                with open(os.environ["CRANE_TEST_CPU_LOG"], "a") as f:
+                    f.write(f"{proc.name}\t{proc.cpu_s()}\t{time.monotonic() - proc.started:.2f}\t"
+                            f"{os.environ.get('PYTEST_CURRENT_TEST', '')}\n")
         for sig, wait in ((signal.SIGINT, timeout_s), (signal.SIGTERM, 2.0), (signal.SIGKILL, 2.0)):
-            if not proc.alive():
-                break
-            try:
-                os.killpg(proc.pid, sig)
-            except ProcessLookupError:
-                break
-            try:
-                proc.popen.wait(timeout=wait)
-            except subprocess.TimeoutExpired:
-                continue
-        return proc.popen.poll()
+            running = [p for p in procs if p.alive()]
+            for proc in running:
+                try:
+                    os.killpg(proc.pid, sig)
+                except ProcessLookupError:
+                    pass
+            deadline = time.monotonic() + wait
+            for proc in running:
+                try:
+                    proc.popen.wait(timeout=max(0.0, deadline - time.monotonic()))
+                except subprocess.TimeoutExpired:
+                    pass
 
     def died(self) -> list[Proc]:
         return [p for p in self.procs if not p.alive() and not p.stopped_by_us and p.popen.returncode != 0]
@@ -190,9 +198,7 @@ class Harness:
                          for p in self.died())
 
     def stop_all(self) -> None:
-        for p in reversed(self.procs):
-            if p.alive():
-                self.stop(p)
+        self.stop_together([p for p in reversed(self.procs) if p.alive()])
 
 
 def _param_text(value: Any) -> str:
