@@ -7,7 +7,9 @@ Per release of the stick it measures: the residual sway (max |θ| over the 3 per
 has come to rest; vs the same session unshaped and open loop), the load's distance from the trolley's stop point
 from one period after the stop on, the overtravel beyond where the unshaped ramp from the release would have
 stopped (per unit release speed: the shaper's Σ Aᵢtᵢ), and the speed lag (time to 90 % of the requested speed
-after a press from rest, minus the plain ramp's). Prints a table; never fails on figures.
+after a press from rest, minus the plain ramp's). With feedback it also prints the feedback's standstill floor
+(:func:`standstill_floor`: the max |θ| the loop leaves in a 3-period window on a crane standing still). Prints a
+table; never fails on figures.
 
     ./crane shell -c "python benchmarks/bench_operator.py"                  # all seed cranes, 20 sessions
     ./crane shell -c "python benchmarks/bench_operator.py --cranes ornl_overhead --sessions 5"
@@ -103,6 +105,16 @@ def run_session(name: str, rows, t_end: float, shaper: str, feedback: bool, rope
     return ctl, tr
 
 
+def standstill_floor(name: str, period: float, rope_factor: float = 1.0, windows: int = 8) -> float:
+    """rad: the sway feedback's own floor — MANUAL with the stick at 0 and the load at rest, the max |θ| of the
+    loop (lqr on the EKF's noisy estimate) over ``windows`` windows of 3 periods (the residual's window). A
+    release whose 10 % bound lies below it cannot be judged on the ratio: the feedback leaves that much on a
+    crane standing still (printed beside the misses; the share in bounds is not changed)."""
+    t0 = 2.0
+    ctl, tr = run_session(name, [{"t": 0.0, "trolley": 0.0}], t0 + windows * 3 * period, "zvd", True, rope_factor)
+    return float(np.abs(tr.sway_x[tr.t >= t0]).max())
+
+
 def release_figures(ctl, tr, period: float) -> list[dict]:
     out = []
     for r in ctl.manual_status()["releases"]:
@@ -153,7 +165,7 @@ def main() -> None:
           f"pendulum EKF (IMU noise on), open loop = feedforward (truth not used)")
     hdr = (f"{'crane':24s} {'condition':9s} {'shaper':6s} {'fb':3s} {'n':>3s} {'res max°':>8s} {'res p50°':>8s} "
            f"{'vs unsh max':>11s} {'vs unsh p50':>11s} {'rest max mm':>11s} {'rest p50 mm':>11s} "
-           f"{'OT/v s':>7s} {'OT max m':>8s} {'lag s':>6s} {'≤bounds':>7s}")
+           f"{'OT/v s':>7s} {'OT max m':>8s} {'lag s':>6s} {'≤bounds':>7s} {'floor°':>7s}")
     for name in args.cranes:
         crane = load(name)
         dt = {**CYCLES, **EXTRA_CYCLES}[name]
@@ -177,6 +189,7 @@ def main() -> None:
             combos = [("none", False)] + [(s, False) for s in args.shapers] + [(s, True) for s in args.feedback_shapers]
             if cond != "nominal":
                 combos = [("none", False), ("zvd", False)] + [(s, True) for s in args.feedback_shapers]
+            floor = standstill_floor(name, period, rope_factor) if any(fb for _, fb in combos) else math.nan
             for shaper, fb in combos:
                 figs, ratios, lags = [], [], []
                 for i, (rows, t_end) in enumerate(sessions[:n_cond]):
@@ -191,7 +204,7 @@ def main() -> None:
                     for a, b in zip(f, base[i]):
                         ratios.append(a["residual"] / max(b["residual"], 1e-9))
                         if args.per_release and shaper != "none":
-                            _print_release(name, cond, shaper, fb, i, a, b)
+                            _print_release(name, cond, shaper, fb, i, a, b, floor if fb else math.nan)
                 if not figs:
                     continue
                 res = np.degrees([f["residual"] for f in figs])
@@ -204,15 +217,19 @@ def main() -> None:
                 print(f"{name:24s} {cond:9s} {shaper:6s} {'on' if fb else 'off':3s} {len(figs):3d} {res.max():8.3f} "
                       f"{np.median(res):8.3f} {max(ratios):11.3f} {np.median(ratios):11.3f} {rest.max():11.1f} "
                       f"{np.median(rest):11.1f} {np.median(otv):7.2f} {ot.max():8.3f} "
-                      f"{(np.mean(lags) if lags else 0.0):6.2f} {100 * ok:6.0f}%", flush=True)
+                      f"{(np.mean(lags) if lags else 0.0):6.2f} {100 * ok:6.0f}% "
+                      f"{math.degrees(floor) if fb else math.nan:7.4f}", flush=True)
     print(f"\nwall time {time.time() - t_wall:.0f} s")
 
 
-def _print_release(name, cond, shaper, fb, session, f, base) -> None:
+def _print_release(name, cond, shaper, fb, session, f, base, floor=math.nan) -> None:
     """One release's figures and the bounds it misses (residual ≤ 0.3° and ≤ 10 % of the unshaped; at rest within
-    ±10 mm from one period after the stop)."""
+    ±10 mm from one period after the stop); a 10 % bound below the feedback's standstill floor is said so."""
     res, ratio, rest = math.degrees(f["residual"]), f["residual"] / max(base["residual"], 1e-9), 1e3 * f["at_rest"]
     miss = [m for m, bad in (("res>0.3°", res > 0.3), ("res>10%", ratio > 0.1), ("rest>10mm", rest > 10.0)) if bad]
+    if ratio > 0.1 and 0.1 * base["residual"] < floor:
+        miss.append(f"(its 10 % bound {0.1 * math.degrees(base['residual']):.4f}° is below the feedback's "
+                    f"standstill floor {math.degrees(floor):.4f}°)")
     print(f"  {name} {cond} {shaper} fb={'on' if fb else 'off'} session {session} release t={f['t']:.1f} s: "
           f"residual {res:.3f}° (unshaped {math.degrees(base['residual']):.3f}°, {100 * ratio:.1f} %), "
           f"at rest {rest:.1f} mm, peak at {f['t_peak']:.1f} s; {'misses ' + ', '.join(miss) if miss else 'in bounds'}",
