@@ -8,7 +8,8 @@ Law (the paper's controller, integrated to a velocity command):
 closed-loop poles are a third-order Butterworth pattern of radius ω_d (scipy.signal.buttap):
 −ω_d and ω_d(−½ ± j√3/2).
 
-- design 1 — full state feedback on the reduced model (mode 1 only, [imu2020] eq. 23): scipy.signal.place_poles.
+- design 1 — full state feedback on the reduced model (mode 1 only, [imu2020] eq. 23): pole placement
+  (Ackermann's formula, :func:`place_single_input`).
   Applied to the full double pendulum it destabilises the second mode.
 - design 2 — partial pole placement on the full model ([imu2020] eq. 25): the characteristic polynomial of
   the closed loop is affine in k, χ(s) = χ_ol(s) (1 + k·N(s) G(s)) with G(s) = C (sI − A)⁻¹ B; the three
@@ -34,12 +35,33 @@ NOTCH_DAMPING = 0.8  #: ζd of [imu2020] eq. 26
 
 
 def butterworth_poles(omega_d: float, order: int = 3) -> np.ndarray:
-    """Poles of the order-``order`` Butterworth filter with cut-off ω_d (scipy.signal.buttap, scaled)."""
-    from scipy import signal  # lazy: importing scipy.signal costs a node ~1 s of start-up CPU
+    """Poles of the order-``order`` Butterworth filter with cut-off ω_d: ω_d e^{jπ(2k+n−1)/(2n)}, k = 1…n (what
+    scipy.signal.buttap gives, scaled; a test checks it — computed here so a node need not import scipy.signal,
+    ~1 s of its start-up CPU)."""
     if not omega_d > 0:
         raise ValueError(f"omega_d: must be > 0 rad/s, got {omega_d!r}")
-    _, p, _ = signal.buttap(order)
-    return np.sort_complex(p * omega_d)
+    upper = omega_d * np.exp(1j * np.pi * (2 * np.arange(1, order // 2 + 1) + order - 1) / (2 * order))
+    real = [-omega_d] if order % 2 else []
+    return np.sort_complex(np.concatenate([upper, upper.conj(), real]))  # exact conjugate pairs
+
+
+def place_single_input(A: np.ndarray, B: np.ndarray, poles: np.ndarray) -> np.ndarray:
+    """K (1 × n) with eig(A − B K) = ``poles`` for a single input, by Ackermann's formula
+    K = [0 … 0 1] W_c⁻¹ φ(A), W_c = [B, AB, …, Aⁿ⁻¹B], φ the desired characteristic polynomial. For one input
+    the gain is unique, so this is scipy.signal.place_poles's result (a test checks both agree)."""
+    A = np.asarray(A, float)
+    b = np.asarray(B, float).reshape(-1)
+    n = A.shape[0]
+    if b.size != n:
+        raise ValueError(f"place_single_input: B must have one column of {n} rows, got shape {np.shape(B)}")
+    Wc = np.column_stack([np.linalg.matrix_power(A, i) @ b for i in range(n)])
+    if np.linalg.matrix_rank(Wc) < n:
+        raise ValueError("place_single_input: (A, B) is not controllable")
+    phi = np.poly(poles).real  # monic, highest power first
+    phiA = sum(c * np.linalg.matrix_power(A, n - i) for i, c in enumerate(phi))
+    e_n = np.zeros(n)
+    e_n[-1] = 1.0
+    return np.atleast_2d(np.linalg.solve(Wc.T, e_n) @ phiA)
 
 
 @dataclass(frozen=True)
@@ -78,10 +100,8 @@ class PartialStateGains:
 def design1(model: LinearModel, omega_d: float) -> PartialStateGains:
     """Design 1: full-state pole placement on the reduced (mode-1) model. A single pendulum is its own
     reduced model."""
-    from scipy import signal  # lazy: importing scipy.signal costs a node ~1 s of start-up CPU
     red = model if model.A.shape[0] == 3 else reduced_mode1(model)
-    res = signal.place_poles(red.A, red.B, butterworth_poles(omega_d))
-    K = np.asarray(res.gain_matrix).ravel()
+    K = place_single_input(red.A, red.B, butterworth_poles(omega_d)).ravel()
     return PartialStateGains(float(K[0]), float(K[1]), float(K[2]), omega_d, "design1")
 
 
@@ -149,18 +169,25 @@ def closed_loop_poles(model: LinearModel, gains: PartialStateGains, position_gai
     return np.sort_complex(np.linalg.eigvals(closed_loop_matrix(model, gains, position_gain)))
 
 
+def bilinear_biquad(num, den, dt: float) -> tuple[list[float], list[float]]:
+    """(b, a) of the second-order H(s) = num/den under Tustin's s = (2/dt)(z − 1)/(z + 1), normalised a[0] = 1 —
+    scipy.signal.cont2discrete(…, method="bilinear") in closed form (a test checks both agree)."""
+    K = 2.0 / dt
+
+    def z_coefficients(c) -> list[float]:
+        c2, c1, c0 = (float(x) for x in c)
+        return [c2 * K * K + c1 * K + c0, 2.0 * (c0 - c2 * K * K), c2 * K * K - c1 * K + c0]
+    b, a = z_coefficients(num), z_coefficients(den)
+    return [x / a[0] for x in b], [x / a[0] for x in a]
+
+
 class DiscreteNotch:
-    """The notch discretised for the control period (scipy.signal.cont2discrete, bilinear), as a biquad."""
+    """The notch discretised for the control period (Tustin, :func:`bilinear_biquad`), as a biquad."""
 
     def __init__(self, notch: Notch | None, dt: float) -> None:
-        from scipy import signal  # lazy: importing scipy.signal costs a node ~1 s of start-up CPU
         self.passthrough = notch is None
         if notch is not None:
-            num, den = notch.tf()
-            bd, ad, _ = signal.cont2discrete((num, den), dt, method="bilinear")
-            bd = np.ravel(bd)
-            self.b = [float(x) / float(ad[0]) for x in bd]
-            self.a = [float(x) / float(ad[0]) for x in ad]
+            self.b, self.a = bilinear_biquad(*notch.tf(), dt)
         self.reset()
 
     def reset(self) -> None:

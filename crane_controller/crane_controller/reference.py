@@ -12,6 +12,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from crane_description.pendulum_response import sway_response
 
 from .types import TRAVEL_AXES, AxisRef
 
@@ -78,18 +79,16 @@ def hold(positions: dict[str, float]) -> Reference:
 
 def predicted_sway(t: np.ndarray, accel: np.ndarray, rope_length: float, gravity: float,
                    held: bool = False) -> tuple[np.ndarray, np.ndarray]:
-    """θ, θ̇ of θ̈ + (g/l) θ = −a/l from rest ([hoang2014] eq. 4) by scipy.signal.lsim: ``held`` False, the
-    acceleration linearly interpolated between samples (the sway feedback's nominal); True, ``accel[k]`` held
-    over [t_k, t_k+1) (the planner's convention, each sample is the interval's acceleration: the exact sway of
-    the plan, which the force feedforward needs; the linear form ramps every step over one sample and lags the
-    sway by about half a sample)."""
-    from scipy import signal  # lazy: importing scipy.signal costs a node ~1 s of start-up CPU
+    """θ, θ̇ of θ̈ + (g/l) θ = −a/l from rest ([hoang2014] eq. 4), exact per sample
+    (:func:`crane_description.pendulum_response.sway_response`): ``held`` False, the acceleration linearly
+    interpolated between samples (the sway feedback's nominal); True, ``accel[k]`` held over [t_k, t_k+1) (the
+    planner's convention, each sample is the interval's acceleration: the exact sway of the plan, which the force
+    feedforward needs; the linear form ramps every step over one sample and lags the sway by about half a
+    sample)."""
+    t = np.asarray(t, dtype=float)
     if len(t) < 2 or not np.any(accel):
         return np.zeros_like(t), np.zeros_like(t)
-    sys = signal.StateSpace([[0.0, 1.0], [-gravity / rope_length, 0.0]], [[0.0], [-1.0 / rope_length]],
-                            np.eye(2), np.zeros((2, 1)))
-    _, y, _ = signal.lsim(sys, accel, t - t[0], interp=not held)
-    return y[:, 0], y[:, 1]
+    return sway_response(t, accel, math.sqrt(gravity / rope_length), gravity, hold="zoh" if held else "linear")
 
 
 def from_arrays(t, axes: dict[str, dict[str, np.ndarray]], crane, rope_length: float | None = None,

@@ -29,6 +29,30 @@ def test_linear_model_modes_match_the_description():
 def test_butterworth_pattern():
     p = ps.butterworth_poles(1.8)
     assert np.sort_complex(p) == pytest.approx(np.sort_complex([-1.8, -0.9 + 1.5588457j, -0.9 - 1.5588457j]))
+    from scipy import signal
+    for order in (1, 2, 3, 4, 5):
+        assert ps.butterworth_poles(2.5, order) == pytest.approx(np.sort_complex(signal.buttap(order)[1] * 2.5),
+                                                                 rel=1e-12)
+
+
+def test_ackermann_gives_scipys_single_input_gain(model):
+    """place_single_input against scipy.signal.place_poles on the reduced model and on random controllable
+    systems; an uncontrollable pair and a two-column B are refused."""
+    from scipy import signal
+    red = lm.reduced_mode1(model)
+    cases = [(red.A, red.B, ps.butterworth_poles(1.8))]
+    rng = np.random.default_rng(5)
+    for n in (2, 3, 4):
+        cases.append((rng.normal(size=(n, n)), rng.normal(size=(n, 1)), -rng.uniform(0.5, 3.0, size=n)))
+    for A, B, poles in cases:
+        K = ps.place_single_input(A, B, poles)
+        ref = signal.place_poles(A, B, poles).gain_matrix
+        assert K == pytest.approx(ref, rel=1e-7, abs=1e-9)
+        assert np.sort_complex(np.linalg.eigvals(A - B @ K)) == pytest.approx(np.sort_complex(poles), abs=1e-8)
+    with pytest.raises(ValueError, match="not controllable"):
+        ps.place_single_input(np.diag([1.0, 2.0]), np.array([[1.0], [0.0]]), [-1.0, -2.0])
+    with pytest.raises(ValueError, match="one column"):
+        ps.place_single_input(np.eye(2), np.eye(2), [-1.0, -2.0])
 
 
 @pytest.mark.parametrize("design", ["design1", "design2", "design2+notch"])
@@ -90,3 +114,16 @@ def test_discrete_notch_matches_the_continuous_one():
     x[0] = 1.0
     y = [d(v) for v in x]
     assert y == pytest.approx(signal.lfilter(d.b, d.a, x), abs=1e-12)
+
+
+def test_the_discrete_notch_is_scipys_bilinear_transform(model):
+    from scipy import signal
+    notch = ps.second_mode_notch(model)
+    for dt in (0.01, 0.02, 0.04):
+        b, a = ps.bilinear_biquad(*notch.tf(), dt)
+        bd, ad, _ = signal.cont2discrete(notch.tf(), dt, method="bilinear")
+        assert b == pytest.approx(list(np.ravel(bd) / ad[0]), rel=1e-12)
+        assert a == pytest.approx(list(ad / ad[0]), rel=1e-12)
+        f = ps.DiscreteNotch(notch, dt)  # and the biquad passes a constant (the notch's dc gain is 1)
+        out = [f(1.0) for _ in range(4000)]
+        assert out[-1] == pytest.approx(1.0, rel=1e-9)

@@ -27,6 +27,7 @@ from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
+from crane_description import pendulum_response
 
 from .profiles import StepProfile
 
@@ -139,27 +140,10 @@ def max_sway(profile: StepProfile, omega: float, gravity: float, damping: float 
 
 def sway_response(t: np.ndarray, accel: np.ndarray, omega: float, gravity: float, damping: float = 0.0,
                   initial: tuple[float, float] = (0.0, 0.0)) -> tuple[np.ndarray, np.ndarray]:
-    """(θ, θ') on a uniform grid ``t`` for sampled acceleration ``accel`` held constant over each sample
-    interval (zero-order hold, exact per interval; the discretisation the plant's drives apply)."""
-    from scipy import signal  # lazy: importing scipy.signal costs a node ~1 s of start-up CPU
-    t = np.asarray(t, dtype=float)
-    a = np.asarray(accel, dtype=float)
-    dt = float(t[1] - t[0])
-    A = np.array([[0.0, 1.0], [-omega**2, -2.0 * damping * omega]])
-    B = np.array([[0.0], [-omega**2 / gravity]])
-    Ad, Bd, *_ = signal.cont2discrete((A, B, np.eye(2), np.zeros((2, 1))), dt, method="zoh")
-    # x_{k+1} = Ad x_k + Bd a_k, solved with two IIR filters on the modal form (fast, no Python loop)
-    lam, V = np.linalg.eig(Ad)
-    Vinv = np.linalg.inv(V)
-    bm = (Vinv @ Bd).ravel()
-    z0 = Vinv @ np.asarray(initial, dtype=complex)
-    x = np.zeros((2, len(t)), dtype=complex)
-    for m in range(2):
-        # z_{k+1} = lam z_k + b a_k, with z_0 given
-        y, _ = signal.lfilter([0.0, bm[m]], [1.0, -lam[m]], a.astype(complex), zi=[z0[m]])
-        x[m] = y
-    state = (V @ x).real
-    return state[0], state[1]
+    """(θ, θ') on the grid ``t`` for sampled acceleration ``accel`` held constant over each sample interval
+    (zero-order hold, exact per interval; the discretisation the plant's drives apply):
+    :func:`crane_description.pendulum_response.sway_response`."""
+    return pendulum_response.sway_response(t, accel, omega, gravity, damping, "zoh", initial)
 
 
 def varying_length_sway(t: np.ndarray, accel: np.ndarray, rope_length: np.ndarray, rope_rate: np.ndarray,
