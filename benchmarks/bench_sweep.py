@@ -1,14 +1,15 @@
 """Benchmark of the robustness-map sweep (issue 19 goals): the CPU cost of one point (hoang_lab, a 20 s closed
 loop at 20 ms, pendulum EKF on the 200 Hz hook IMU, 1 kHz physics, ZVD 2 m + partial_state) and its cProfile hot
-spots per package; then rounds of in-process CPU per point / LocalCluster with 1 worker / with 2 workers (each
-round at one load; the speed-up is taken per round), with the CPU per point split into the thread that ran the
-closed loop, the worker process (dask's threads included) and this process (client, scheduler, nannies); then a
+spots per package; then rounds of in-process CPU per point and a LocalCluster of 1 worker beside one of 2 workers,
+fed chunks of points in turn (both at the same load: the machine is shared), with the CPU per point split into
+the thread that ran the closed loop, the worker process (dask's threads included) and this process (client,
+scheduler, nannies); then a
 slice of the real 10,080-point map (crane_sweep/specs/hoang_map.yaml, evenly spread over it) through the sweep's
 own engine, and the map's minutes extrapolated to N workers from its measured per-point cost, start-up and
 per-task round trip.
 
-    ./crane shell -c "python benchmarks/bench_sweep.py [--points 48] [--batch-size 8] [--rounds 2] [--repeats 3]
-                      [--map-points 96] [--compare-dask-defaults] [--skip-cluster] [--json out.json]
+    ./crane shell -c "python benchmarks/bench_sweep.py [--points 16] [--chunks 3] [--batch-size 8] [--rounds 2]
+                      [--repeats 3] [--map-points 96] [--compare-dask-defaults] [--skip-cluster] [--json out.json]
                       [--gust-force 0.4]"
 
 ``--compare-dask-defaults``: every round also on a cluster with dask's own settings (the profiler, 20 ms ticks)
@@ -130,6 +131,7 @@ class Measured:
         n = len(specs)
         assert all(r["error"] == "" for d in done for r in d[0]), [r["error"] for d in done for r in d[0]]
         return {"workers": self.workers, "points": n, "batch": batch, "wall_s": wall, "points_per_s": n / wall,
+                "cores_used": (w1 - w0) / wall,
                 "task_thread_cpu_per_point_s": sum(d[1] for d in done) / n,
                 "worker_process_cpu_per_point_s": (w1 - w0) / n, "client_process_cpu_per_point_s": (m1 - m0) / n,
                 "start_s": self.start_s, "warm_s": self.warm_s}
@@ -144,43 +146,70 @@ class Measured:
         self.c.close()
 
 
-def throughput(workers: int, n_points: int, batch: int, seed0: int, dask_defaults: bool = False) -> dict:
-    m = Measured(workers, dask_defaults=dask_defaults)
+def _sum(parts: list[dict]) -> dict:
+    """Chunks of one cluster as one run: walls and CPU added up."""
+    n, wall = sum(p["points"] for p in parts), sum(p["wall_s"] for p in parts)
+    out = {k: sum(p[k] * p["points"] for p in parts) / n for k in parts[0] if k.endswith("_per_point_s")}
+    cores = sum(p["cores_used"] * p["wall_s"] for p in parts) / wall
+    return {**parts[0], **out, "points": n, "wall_s": wall, "points_per_s": n / wall, "cores_used": cores,
+            "chunk_points_per_s": [p["points_per_s"] for p in parts]}
+
+
+def throughput_pair(args, seed0: int, dask_defaults: bool) -> dict:
+    """A 1-worker and a 2-worker cluster side by side (the idle one costs ~5-10 ms/s with the sweep's settings),
+    fed ``args.chunks`` chunks of ``args.points`` points in turn (order alternating), so both see the same load."""
+    ms = {w: Measured(w, dask_defaults=dask_defaults) for w in (1, 2)}
     try:
-        out = m.run([replace(POINT, seed=seed0 + k) for k in range(n_points)], batch)
-        out["empty_task_s"] = m.empty_task_s()
+        parts = {1: [], 2: []}
+        for j in range(args.chunks):
+            specs = [replace(POINT, seed=seed0 + 100 * j + k) for k in range(args.points)]
+            for w in ((1, 2) if j % 2 == 0 else (2, 1)):
+                parts[w].append(ms[w].run(specs, args.batch_size))
+        res = {w: _sum(parts[w]) for w in (1, 2)}
+        for w in (1, 2):
+            res[w]["empty_task_s"] = ms[w].empty_task_s()
     finally:
-        m.close()
-    return out
+        for m in ms.values():
+            m.close()
+    pair = [b / a for a, b in zip(res[1]["chunk_points_per_s"], res[2]["chunk_points_per_s"])]
+    return {"one": res[1], "two": res[2], "speedup": res[2]["points_per_s"] / res[1]["points_per_s"],
+            "speedup_per_chunk": pair, "speedup_free_cores": free_core_speedup(res[1], res[2])}
 
 
 def _line(r: dict) -> str:
     return (f"{r['workers']} worker(s): {r['wall_s']:5.1f} s wall, {r['points_per_s']:.2f} pt/s; CPU per point: "
             f"task thread {r['task_thread_cpu_per_point_s']:.3f}, worker process "
             f"{r['worker_process_cpu_per_point_s']:.3f}, client+scheduler+nannies "
-            f"{r['client_process_cpu_per_point_s']:.3f} s")
+            f"{r['client_process_cpu_per_point_s']:.3f} s; the workers got {r['cores_used']:.2f} cores")
+
+
+def free_core_speedup(one: dict, two: dict) -> float:
+    """2 vs 1 workers if each worker had a core of its own: 1 worker does a point per worker-process CPU; 2 workers
+    share the 2 cores with this process (client, scheduler, nannies), so 2 cores / (worker + client CPU)."""
+    return 2 * one["worker_process_cpu_per_point_s"] / (two["worker_process_cpu_per_point_s"]
+                                                        + two["client_process_cpu_per_point_s"])
 
 
 def cluster_rounds(args) -> dict:
-    """Rounds of: in-process CPU per point, 1 worker, 2 workers (order alternating), so every figure of a round
-    is measured at the same load; the speed-up is taken per round."""
+    """Rounds of: in-process CPU per point, then per cluster setting (order alternating) a 1-worker / 2-worker
+    pair in alternating chunks; the speed-up is the pair's (walls summed) and per chunk."""
     variants = [("sweep", False)] + ([("dask defaults", True)] if args.compare_dask_defaults else [])
     rounds = []
     for k in range(args.rounds):
-        seed0 = 1000 + 100 * k
+        seed0 = 1000 + 1000 * k
         rnd = {"load_start": os.getloadavg()[0], "in_process_cpu_s": cpu_per_point(args.repeats, seed0)}
-        for name, defaults in variants:
-            order = (1, 2) if k % 2 == 0 else (2, 1)
-            res = {w: throughput(w, args.points, args.batch_size, seed0, defaults) for w in order}
-            rnd[name] = {"one": res[1], "two": res[2], "speedup": res[2]["points_per_s"] / res[1]["points_per_s"]}
+        for name, defaults in (variants if k % 2 == 0 else variants[::-1]):
+            rnd[name] = throughput_pair(args, seed0, defaults)
         rnd["load_end"] = os.getloadavg()[0]
         print(f"\nround {k + 1}/{args.rounds} (load {rnd['load_start']:.2f} -> {rnd['load_end']:.2f}), "
-              f"{args.points} points of the benchmark point, {args.batch_size} per task; in process CPU per point "
-              f"median {_median(rnd['in_process_cpu_s']):.3f} s")
+              f"{args.chunks} x {args.points} points of the benchmark point per cluster, {args.batch_size} per task; "
+              f"in process CPU per point median {_median(rnd['in_process_cpu_s']):.3f} s")
         for name, _ in variants:
             v = rnd[name]
             print(f"  cluster settings: {name}")
-            print(f"    {_line(v['one'])}\n    {_line(v['two'])}\n    speed-up 2 vs 1: {v['speedup']:.2f}x")
+            print(f"    {_line(v['one'])}\n    {_line(v['two'])}\n    speed-up 2 vs 1: {v['speedup']:.2f}x measured "
+                  f"(per chunk {', '.join(f'{x:.2f}' for x in v['speedup_per_chunk'])}); "
+                  f"{v['speedup_free_cores']:.2f}x if each worker had a core (at this round's CPU per point)")
         rounds.append(rnd)
     return {"rounds": rounds}
 
@@ -234,12 +263,14 @@ def summarize(rounds: list[dict]) -> dict:
     print(f"  CPU per point in process: median {out['in_process_cpu_median_s']:.3f} s (goal <= 0.3 s)")
     for name in [k for k in ("sweep", "dask defaults") if k in rounds[0]]:
         speedups = [r[name]["speedup"] for r in rounds]
+        free = [r[name]["speedup_free_cores"] for r in rounds]
         two = [r[name]["two"] for r in rounds]
         fig = {key: _median([t[f"{key}_cpu_per_point_s"] for t in two])
                for key in ("task_thread", "worker_process", "client_process")}
-        out[name] = {"speedups": speedups, "two_workers_cpu_per_point_s": fig}
+        out[name] = {"speedups": speedups, "speedups_free_cores": free, "two_workers_cpu_per_point_s": fig}
         print(f"  cluster settings '{name}': speed-up 2 workers vs 1 {', '.join(f'{x:.2f}x' for x in speedups)} "
-              f"(goal >= 1.7x); CPU per point on 2 workers (medians): task thread {fig['task_thread']:.3f} s, "
+              f"measured, {', '.join(f'{x:.2f}x' for x in free)} on two free cores (goal >= 1.7x)")
+        print(f"    CPU per point on 2 workers (medians): task thread {fig['task_thread']:.3f} s, "
               f"worker process {fig['worker_process']:.3f} s, + client/scheduler/nannies {fig['client_process']:.3f} s")
     return out
 
@@ -254,7 +285,8 @@ def print_map(sl: dict, table: dict) -> None:
     print(f"  CPU per point: in process {sl['in_process_cpu_per_point_s']:.3f} s (median of {sl['points'] // 4}), "
           f"task thread {sl['task_thread_cpu_per_point_s']:.3f} s, worker process "
           f"{sl['worker_process_cpu_per_point_s']:.3f} s, + client/scheduler/nannies "
-          f"{sl['client_process_cpu_per_point_s']:.3f} s (means)")
+          f"{sl['client_process_cpu_per_point_s']:.3f} s (means); the workers got {sl['cores_used']:.2f} of the "
+          f"{os.cpu_count()} cores")
     print(f"\n{sl['map_points']}-point map (hoang_map.yaml) extrapolated, start-up and warm-up included:")
     print("  workers  from worker CPU/point (a free core each)  from wall/point measured here")
     for n, v in table.items():
@@ -266,7 +298,8 @@ def print_map(sl: dict, table: dict) -> None:
 def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeats", type=int, default=3, help="in-process points per round")
-    ap.add_argument("--points", type=int, default=48, help="points per throughput run")
+    ap.add_argument("--points", type=int, default=16, help="points per chunk of a throughput run")
+    ap.add_argument("--chunks", type=int, default=3, help="chunks per cluster and round (1 and 2 workers in turn)")
     ap.add_argument("--batch-size", type=int, default=8, help="points per task in the throughput runs (the map's 8)")
     ap.add_argument("--rounds", type=int, default=2, help="rounds of in-process / 1 worker / 2 workers")
     ap.add_argument("--map-points", type=int, default=96, help="points of the hoang_map slice (0: skip it)")
