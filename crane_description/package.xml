@@ -15,6 +15,7 @@
   <!-- optional: the share directory of an installed package (loader.py falls back to the source tree) -->
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
   <test_depend>python3-pytest</test_depend>
   <export>
     <build_type>ament_python</build_type>

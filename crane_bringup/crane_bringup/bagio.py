@@ -38,8 +38,10 @@ def _qos_v9(profile: dict) -> dict:
             "liveliness_lease_duration": inf, "avoid_ros_namespace_conventions": False}
 
 
-class _NoAliasDumper(yaml.SafeDumper):
-    """Plain YAML without anchors/aliases (rosbag2's reader expects every mapping written out)."""
+class _NoAliasDumper(getattr(yaml, "CSafeDumper", yaml.SafeDumper)):
+    """Plain YAML without anchors/aliases (rosbag2's reader expects every mapping written out). libyaml's
+    emitter when PyYAML has it (the same text, ~4× less CPU: metadata.yaml is rewritten at every flush, and
+    the pure-Python emitter was a third of the recorder's CPU in a closed-loop run)."""
 
     def ignore_aliases(self, data) -> bool:
         return True
