@@ -168,8 +168,8 @@ def throughput_pair(args, seed0: int, dask_defaults: bool) -> dict:
         res = {w: _sum(parts[w]) for w in (1, 2)}
         for w in (1, 2):
             res[w]["empty_task_s"] = ms[w].empty_task_s()
-    finally:
-        for m in ms.values():
+    finally:  # last started, first closed: each cluster restores the log level it found (silence_logs)
+        for m in reversed(list(ms.values())):
             m.close()
     pair = [b / a for a, b in zip(res[1]["chunk_points_per_s"], res[2]["chunk_points_per_s"])]
     return {"one": res[1], "two": res[2], "speedup": res[2]["points_per_s"] / res[1]["points_per_s"],
