@@ -26,6 +26,13 @@ def _sim_status(diags: list) -> list:
     return [s for arr in diags for s in arr.status if s.name == "crane_sim: sim_node"]
 
 
+@pytest.fixture(autouse=True)
+def _stop_the_tests_nodes(harness):
+    """Each test's sim ends with it, failed or not: a sim left running would share the next test's topics."""
+    yield
+    harness.stop_all()
+
+
 def test_realtime_steps_without_commands_and_follows_the_latest(harness, ros):
     proc = harness.start("crane_sim", "sim_node", params={
         "crane": "hoang_lab", "mode": "realtime", "control_period": 0.02, "imu_noise": False,
@@ -42,7 +49,10 @@ def test_realtime_steps_without_commands_and_follows_the_latest(harness, ros):
     t_sim = _stamp_s(last) - t_sim0
     t_wall = time.monotonic() - t_wall0
     assert proc.alive(), proc.tail()
-    assert 0 < t_sim <= 1.05 * t_wall + 0.1  # a wall-clock timer: never faster than real time
+    # a wall-clock timer: never faster than real time. The 0.5 s covers a probe that was behind the sim when
+    # t_sim0 was read (a loaded machine: 2.26 s of sim in 2.0 s of wall once, with the probe's queue not yet
+    # taken); a sim stepping twice too fast would still be 1.5 s over
+    assert 0 < t_sim <= 1.05 * t_wall + 0.5
     assert last.trolley_velocity == pytest.approx(0.3, abs=1e-6)  # the ideal velocity drive reached the command
     assert last.trolley > 0.1
     harness.stop(proc)
