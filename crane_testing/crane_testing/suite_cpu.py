@@ -1,0 +1,60 @@
+"""pytest plugin: the CPU each test costs — its own process plus the children it reaped (the nodes it started
+and stopped) — one JSON line per test, for the suite's time budget (docs/performance.md "Test suite and
+start-up"). CPU is far less load-dependent than wall time on a shared machine.
+
+    CRANE_TEST_CPU_OUT=/tmp/cpu.jsonl ./crane test -p crane_testing.suite_cpu
+
+A module-scoped stack is reaped in the module's last test, so sum by module (``python -m
+crane_testing.suite_cpu /tmp/cpu.jsonl`` prints the totals and the costliest modules).
+"""
+from __future__ import annotations
+
+import collections
+import json
+import os
+import resource
+import sys
+import time
+
+import pytest
+
+
+def _cpu() -> tuple[float, float]:
+    own, kids = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime, kids.ru_utime + kids.ru_stime
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_protocol(item, nextitem):
+    out = os.environ.get("CRANE_TEST_CPU_OUT")
+    s0, c0 = _cpu()
+    w0 = time.monotonic()
+    yield
+    if out:
+        s1, c1 = _cpu()
+        with open(out, "a") as f:
+            f.write(json.dumps({"id": item.nodeid, "self": s1 - s0, "children": c1 - c0,
+                                "wall": time.monotonic() - w0}) + "\n")
+
+
+def main(argv: list[str]) -> int:
+    if len(argv) != 1:
+        print("usage: python -m crane_testing.suite_cpu FILE.jsonl", file=sys.stderr)
+        return 2
+    try:
+        rows = [json.loads(line) for line in open(argv[0]) if line.strip()]
+    except (OSError, ValueError) as exc:
+        print(f"suite_cpu: cannot read {argv[0]}: {exc}", file=sys.stderr)
+        return 2
+    by_module: dict[str, float] = collections.Counter()
+    for r in rows:
+        by_module[r["id"].split("::")[0]] += r["self"] + r["children"]
+    print(f"{len(rows)} tests: {sum(r['self'] for r in rows):.0f} s own + {sum(r['children'] for r in rows):.0f} s "
+          f"children = {sum(by_module.values()):.0f} s CPU")
+    for mod, cpu in sorted(by_module.items(), key=lambda kv: -kv[1])[:25]:
+        print(f"{cpu:8.1f} s  {mod}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
