@@ -73,9 +73,16 @@ def pytest_collection_modifyitems(config, items):
     stack never runs beside itself; the tests marked ``alone`` (nodes on the wall clock) are all in one unit, so
     two of them never run at once. An explicit ``xdist_group`` mark wins. Without xdist the marks do nothing.
     (``./crane test`` runs the ``alone`` tests in a phase of their own, with nothing beside them.)
+
+    The modules with DDS tests come first (stable otherwise): they are the long units — one of them is a single
+    test of ~65 s of CPU — and xdist hands units out in this order with ``--no-loadscope-reorder`` (its default
+    order, most tests first, put those one-test stacks at the end, where one worker ran them while the other
+    had nothing left).
     """
     for item in items:
         if item.get_closest_marker("xdist_group") is not None:
             continue
         group = "alone" if item.get_closest_marker("alone") is not None else item.nodeid.split("::", 1)[0]
         item.add_marker(pytest.mark.xdist_group(group))
+    dds_modules = {item.nodeid.split("::", 1)[0] for item in items if item.get_closest_marker("dds") is not None}
+    items.sort(key=lambda item: item.nodeid.split("::", 1)[0] not in dds_modules)

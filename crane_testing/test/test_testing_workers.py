@@ -10,6 +10,7 @@ import textwrap
 MODULE = textwrap.dedent("""
     import json, os, time
     import pytest
+    {mark}
 
     def _log(name):
         with open(os.environ["WHO_RAN"], "a") as f:
@@ -29,14 +30,15 @@ MODULE = textwrap.dedent("""
 
 
 def test_alone_tests_share_one_worker_and_modules_stay_whole(tmp_path):
-    for m in "abc":
-        (tmp_path / f"test_inner_{m}.py").write_text(MODULE.format(m=m))
-    (tmp_path / "pytest.ini").write_text("[pytest]\nmarkers =\n    alone: alone\n")
+    for m in "abc":  # c has DDS tests (the long units): it is among the first two units the workers start
+        mark = "pytestmark = pytest.mark.dds" if m == "c" else ""
+        (tmp_path / f"test_inner_{m}.py").write_text(MODULE.format(m=m, mark=mark))
+    (tmp_path / "pytest.ini").write_text("[pytest]\nmarkers =\n    alone: alone\n    dds: dds\n")
     log = tmp_path / "who.jsonl"
     env = {**os.environ, "WHO_RAN": str(log)}
     env.pop("CI", None)
     run = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "crane_testing.pytest_plugin", "-p",
-                          "no:cacheprovider", "-n", "2", "--dist", "loadgroup", str(tmp_path)],
+                          "no:cacheprovider", "-n", "2", "--dist", "loadgroup", "--no-loadscope-reorder", str(tmp_path)],
                          capture_output=True, text=True, env=env, cwd=tmp_path, timeout=120)
     assert run.returncode == 0, run.stdout + run.stderr
     rows = [json.loads(line) for line in log.read_text().splitlines()]
@@ -48,3 +50,9 @@ def test_alone_tests_share_one_worker_and_modules_stay_whole(tmp_path):
         assert len(lib) == 1, (m, lib)
     # the two workers overlapped: the suite did run in parallel
     assert len({r["worker"] for r in rows}) == 2
+    starts = {}
+    for r in rows:
+        unit = "alone" if r["test"].startswith("alone") else r["test"].rsplit("_", 1)[0]
+        starts[unit] = min(starts.get(unit, r["t0"]), r["t0"])
+    first_two = sorted(starts, key=starts.get)[:2]
+    assert "lib_c" in first_two, starts
