@@ -14,8 +14,12 @@ from __future__ import annotations
 
 import difflib
 import math
+import re
 from dataclasses import dataclass, field
 from typing import Any, Iterable, Sequence
+
+#: a number in exponent form without a dot (1e-07): YAML 1.1, and so a ROS `-p name:=1e-07`, reads it as a string
+_EXPONENT = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)[eE][+-]?\d+")
 
 ParamValue = bool | int | float | str | list
 
@@ -81,7 +85,10 @@ class Param:
         t = self.type_name
         if t == "float" and isinstance(value, int) and not isinstance(value, bool):
             return float(value)
+        if t == "float" and isinstance(value, str) and _EXPONENT.fullmatch(value.strip()):
+            return float(value)  # `-p physics_dt:=1e-07`: ROS's YAML 1.1 reads an exponent without a dot as text
         if t == "float[]" and isinstance(value, (list, tuple)):
+            value = [float(v) if isinstance(v, str) and _EXPONENT.fullmatch(v.strip()) else v for v in value]
             if all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
                 return [float(v) for v in value]
         if isinstance(value, tuple):

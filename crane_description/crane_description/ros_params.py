@@ -63,10 +63,19 @@ def _coerce_text(table: ParamTable, name: str, text: str) -> str:
     if p.type_name == "string":
         return text if isinstance(parsed, str) else "'" + text.replace("'", "''") + "'"
     if p.type_name == "float":
-        return repr(coerced)
+        return _float_text(coerced)
     if p.type_name == "float[]":
-        return "[" + ", ".join(repr(v) for v in coerced) + "]"
+        return "[" + ", ".join(_float_text(v) for v in coerced) + "]"
     return text
+
+
+def _float_text(x: float) -> str:
+    """repr with a dot in the mantissa (1e-07 -> 1.0e-07): rcl's YAML reads an exponent without one as text."""
+    r = repr(float(x))
+    if "e" in r and "." not in r.split("e")[0]:
+        m, e = r.split("e")
+        r = f"{m}.0e{e}"
+    return r
 
 
 def _check_params_file(table: ParamTable, path: str) -> str:

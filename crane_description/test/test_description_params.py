@@ -39,6 +39,11 @@ def test_unknown_flag_outside_ros_args_names_the_parameter_syntax():
 def test_int_for_float_is_rewritten_and_wrong_types_are_named():
     assert _p("-p", "imu_rate:=10")[-1] == "imu_rate:=10.0"
     assert _p("-p", "wind_force:=[1, 2, 3]")[-1] == "wind_force:=[1.0, 2.0, 3.0]"
+    # an exponent without a dot is text to YAML 1.1 (and so to rcl): taken as the number, passed on dotted
+    assert _p("-p", "imu_rate:=1e3")[-1] == "imu_rate:=1000.0"
+    assert _p("-p", "imu_rate:=2.5e-07")[-1] == "imu_rate:=2.5e-07"
+    assert _p("-p", "imu_rate:=1e-07")[-1] == "imu_rate:=1.0e-07"
+    assert _p("-p", "wind_force:=[2e-3, 1, 0]")[-1] == "wind_force:=[0.002, 1.0, 0.0]"
     with pytest.raises(UsageError, match="imu_rate: expected float, got string"):
         _p("-p", "imu_rate:=fast")
     with pytest.raises(UsageError, match="max_steps: expected int, got float"):

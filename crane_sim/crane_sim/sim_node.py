@@ -61,6 +61,7 @@ CMD_VOLATILE_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 CMD_CDR = Codec(AxisCommand)
+DIAGNOSTICS_PERIOD_S = 1.0
 _MODES = {AxisCommand.MODE_VELOCITY: "velocity", AxisCommand.MODE_ACCELERATION: "acceleration",
           AxisCommand.MODE_FORCE: "force"}
 
@@ -105,8 +106,9 @@ class SimNode(Node):
         self.create_subscription(AxisCommand, "cmd", self._on_cmd_raw, CMD_QOS, event_callbacks=quiet, raw=True)
         self.create_subscription(AxisCommand, "cmd", self._on_cmd_raw, CMD_VOLATILE_QOS, raw=True)
         self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
-        wall_timer(self, 1.0, self._publish_diagnostics)  # health is reported even when stepping waits
+        wall_timer(self, DIAGNOSTICS_PERIOD_S, self._publish_diagnostics)  # also while stepping waits
         self._wall_start, self._sim_start = time.monotonic(), 0.0
+        self._last_diagnostics = self._wall_start
         self._rate_mark = (self._wall_start, 0.0)  # (wall, sim) at the last diagnostics: recent realtime factor
         self.create_service(ResetSim, "reset", self._on_reset)
         # sim/stop, not stop: `stop` is the controller's controlled stop (docs/architecture.md interfaces)
@@ -235,6 +237,11 @@ class SimNode(Node):
     def _realtime_tick(self) -> None:
         if not self.stopped and self.context.ok():
             self._advance()
+        # a sim whose step takes longer than its period keeps the executor busy with this timer, and the 1 s
+        # diagnostics timer came last (no message for 30 s at a 0.2 ms period and 3 ms steps): the one report
+        # that says "slower than real time" was lost exactly then. Sent from here once it is half a period late.
+        if time.monotonic() >= self._last_diagnostics + DIAGNOSTICS_PERIOD_S * 1.5:
+            self._publish_diagnostics()
 
     # ---- services ----------------------------------------------------------------------------------------
     def _on_reset(self, req: ResetSim.Request, res: ResetSim.Response) -> ResetSim.Response:
@@ -280,6 +287,7 @@ class SimNode(Node):
     def _publish_diagnostics(self) -> None:
         if not self.context.ok():
             return
+        self._last_diagnostics = time.monotonic()
         factor = self.realtime_factor()
         slow = self.mode == "realtime" and not self.stopped and factor < self.realtime_warn_factor
         hits = sum(self.sim.end_stop_hits.values())

@@ -84,9 +84,12 @@ def test_end_stop_holds_the_trolley_then_sigterm_exits_cleanly(harness, ros):
 
 
 def test_diagnostics_warn_when_slower_than_real_time(harness, ros):
-    """A 0.2 ms control period (5 kHz timer, five messages per step) cannot run in real time in Python."""
+    """A 0.2 ms control period integrated in 2000 physics steps of 0.1 µs each: 10 million RK4 steps per second
+    of sim time, several times what the compiled stepper does in a second, so the sim runs slower than real time
+    on any machine this runs on. (A bare 0.2 ms period, the test before, reached 0.95-0.97x real time: without
+    subscribers the publishes are cheap.)"""
     proc = harness.start("crane_sim", "sim_node", params={
-        "crane": "hoang_lab", "mode": "realtime", "control_period": 0.0002, "physics_dt": 0.0002,
+        "crane": "hoang_lab", "mode": "realtime", "control_period": 0.0002, "physics_dt": 1e-7,
         "imu_noise": False, "publish_visualization": False}, name="sim_slow")
     diags = ros.collect(DiagnosticArray, "/diagnostics")
     ros.spin_until(lambda: len(_sim_status(diags)) >= 2, 30, "two diagnostics messages")
