@@ -273,3 +273,13 @@ def steps(ekf, rows: list, qptrs: list, max_angle: float, nis_sum: float) -> tup
         raise ValueError(f"the compiled pendulum step takes at most {NX} states per plane")
     o = out[:]
     return m, bool(o[8]), o[0], int(o[1]), (o[2], o[3]), o[4:6], o[6:8], o[9:15]
+
+
+if __name__ == "__main__":
+    import sys
+
+    if sys.argv[1:] != ["--warm"]:
+        print("usage: python -m crane_estimator.pendulum_c --warm", file=sys.stderr)
+        sys.exit(2)
+    print(f"crane_estimator: compiled EKF kernel {'ready' if library() is not None else 'not available'}")
+

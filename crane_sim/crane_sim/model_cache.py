@@ -189,3 +189,37 @@ def _load(key: str, symbolic: Callable) -> CompiledModel | None:
                              group["points"], group["frames"], group["ropes"])
     except (OSError, ValueError, KeyError, TypeError, IndexError, AttributeError, ImportError, SyntaxError):
         return None  # none stored, or unreadable: derived again
+
+
+# ---- build-time warm-up ------------------------------------------------------------------------------------
+#: every model structure crane_sim.registry builds (builder, options)
+STRUCTURES = (("planar", ()), ("planar_hoist", ()), ("gantry_3d", (False,)), ("gantry_3d", (True,)),
+              ("double_pendulum", ()))
+
+
+def warm() -> list[str]:
+    """Derive and store every model structure and build its compiled backend library, as a build step does:
+    the first node or test then starts with everything on disk instead of deriving and compiling (seconds of
+    sympy and gcc each) while a lockstep stack waits on it. Returns a line per structure."""
+    import time
+
+    from . import cbackend
+
+    lines = []
+    for builder, options in STRUCTURES:
+        t0 = time.process_time()
+        cm = compiled(builder, *options)
+        fast = cbackend.available(cm)
+        lines.append(f"{builder}{options if options else ''}: model {'stored' if enabled() else 'derived'}, "
+                     f"compiled backend {'ready' if fast else 'not available'} ({time.process_time() - t0:.1f} s CPU)")
+    return lines
+
+
+if __name__ == "__main__":
+    import sys
+
+    if sys.argv[1:] != ["--warm"]:
+        print("usage: python -m crane_sim.model_cache --warm", file=sys.stderr)
+        sys.exit(2)
+    for line in warm():
+        print(f"crane_sim: {line}")

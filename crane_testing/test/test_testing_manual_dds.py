@@ -54,6 +54,9 @@ def test_scripted_operator_session_through_the_nodes(harness, ros, tmp_path):
     joy = ros.collect(Joy, "/crane/joy", QOS)
     client = ActionClient(ros.node, ExecuteMove, "/crane/execute_move")
     harness.start("crane_sim", "sim_node", params={"real_time_factor": 0.0, "crane": "hoang_lab", "cmd_timeout_s": 30.0})
+    # the probe holds the t = 0 state before anything can step (the sim waits for the controller): the sim's
+    # history keeps 500 states (5 s), and a fast stack once ran past that before a loaded probe matched
+    ros.spin_until(lambda: bool(truth), 60, "the sim's t = 0 state")
     harness.start("crane_estimator", "estimator_node", params={"crane": "hoang_lab"})
     ctl = harness.start("crane_controller", "controller_node",
                         params={"crane": "hoang_lab", "manual_shaper": "zvd", "operator_script": str(script)})
