@@ -23,7 +23,11 @@ def _t(msg) -> float:
 
 
 def test_estimator_killed_mid_move_gives_a_controlled_stop(harness, ros):
-    harness.start("crane_sim", "sim_node", params={"real_time_factor": 0.0, "crane": "hoang_lab"})
+    # paced at real time: the kill comes within a few ms of sim time of the trolley passing 0.3 m/s (as fast as
+    # the loop answers, the test process saw it late by a varying amount — 0.58 m/s once — and the swing left at
+    # the stop, which the force loop's settling to < 1 cm/s depends on, varied with it: 0.29 s of settling
+    # against 0.135-0.145 s)
+    harness.start("crane_sim", "sim_node", params={"real_time_factor": 1.0, "crane": "hoang_lab"})
     est = harness.start("crane_estimator", "estimator_node", params={"crane": "hoang_lab"})
     harness.start("crane_planner", "planner_node", params={"crane": "hoang_lab"})
     ctl = harness.start("crane_controller", "controller_node",
