@@ -144,7 +144,12 @@ def test_replaying_imu_and_joints_into_a_fresh_estimator_reproduces_the_estimate
     # or estimator can delay them further; the replayed estimator waits for them (step_wait_s 30 s, not the
     # default 1 s: a step answered without its samples is the likely cause of a replay that differed from
     # t = 14.54 s on, once, in CI)
-    est = harness.start("crane_estimator", "estimator_node", params={**estimator_params(spec), "step_wait_s": 30.0})
+    # hold_limit_s likewise (sample time, not the default 0.5 s): the recorder's per-topic readers drift apart
+    # under load, so in log-time order the IMU once led joint_states by 5.2 s of sample time (clean-clone CI,
+    # the live estimator's diagnostics in the same bag: released_without_joints 0, steps_without_samples 0),
+    # and a replay that released those samples without their joints differed from t = 4.88 s on
+    est = harness.start("crane_estimator", "estimator_node", params={**estimator_params(spec), "step_wait_s": 30.0,
+                                                                     "hold_limit_s": 30.0})
     ros.spin_until(lambda: ros.node.count_publishers("/crane/sway") > 0, 60, "the estimator")
     player = harness.start("crane_bringup", "play", params={
         "bag": str(bag), "topics": "/crane/hook/imu,/crane/joint_states", "rate": 1.0,
