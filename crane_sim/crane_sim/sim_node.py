@@ -237,9 +237,9 @@ class SimNode(Node):
     def _realtime_tick(self) -> None:
         if not self.stopped and self.context.ok():
             self._advance()
-        # a sim whose step takes longer than its period keeps the executor busy with this timer, and the 1 s
-        # diagnostics timer came last (no message for 30 s at a 0.2 ms period and 3 ms steps): the one report
-        # that says "slower than real time" was lost exactly then. Sent from here once it is half a period late.
+        # defensive: a sim whose steps overrun their period keeps the executor on this timer; should the 1 s
+        # diagnostics timer be served late behind it, the report that says "slower than real time" is sent from
+        # here once it is half a period late (not observed: the test's silent sim was a refused parameter)
         if time.monotonic() >= self._last_diagnostics + DIAGNOSTICS_PERIOD_S * 1.5:
             self._publish_diagnostics()
 
