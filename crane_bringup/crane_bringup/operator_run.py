@@ -107,8 +107,11 @@ def execute(spec: RunSpec, harness, ros, res, startup_timeout_s: float, session:
     joints = ros.collect(JointState, "/crane/joint_states", latched)
     states: dict[int, tuple[float, str]] = {}  # controller state -> (first sim time, its message)
 
+    newest = [-1.0]  # sim time of the newest status taken
+
     def on_status(msg) -> None:
         states.setdefault(int(msg.state), (_stamp_s(msg), msg.message))
+        newest[0] = max(newest[0], _stamp_s(msg))
     # the controller's status history (transient local, 500 deep): the states from its first step, however late
     # this subscription matches (the lockstep loop runs as soon as the controller answers)
     history = QoSProfile(depth=500, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -130,6 +133,10 @@ def execute(spec: RunSpec, harness, ros, res, startup_timeout_s: float, session:
           f"sim time {t_end:.1f} s (the script's end and the last release's residual window)", "sim_node")
     res.loop_wall_s = time.monotonic() - t_start
     res.sim_s = _stamp_s(joints[-1]) - sim0
+    # the statuses come on their own topic: the ones up to the end may still be queued here (a clean-clone CI run
+    # judged "never entered MANUAL" while they were); judged once they are taken
+    _wait(ros, harness, lambda: newest[0] >= t_end - 2.5 * spec.control_period, 30.0,
+          f"the controller's statuses up to t = {t_end:.1f} s", "controller_node")
     fault = states.get(ControllerStatus.STATE_FAULT)
     manual = states.get(ControllerStatus.STATE_MANUAL)
     if fault is not None:
