@@ -15,6 +15,7 @@ import os
 import re
 import signal
 import sys
+import time
 from datetime import datetime
 from pathlib import Path
 
@@ -99,10 +100,9 @@ class RecorderNode(Node):
         self._stop_signal = signum
 
     def _check_stop(self) -> None:
-        if self._stop_signal:
-            self.close()
-            if self.exit_by_raise:  # run_node's spin: SystemExit ends it; the events loop checks the flag itself
-                raise SystemExit(0)
+        if self._stop_signal and self.exit_by_raise:  # run_node's spin: SystemExit ends it; the events loop
+            self.close()                               # checks the flag itself and drains first (main)
+            raise SystemExit(0)
 
     def _selected(self, name: str) -> bool:
         if self.exclude is not None and self.exclude.search(name):
@@ -182,6 +182,19 @@ def _import_type(msgtype: str):
     return get_interface(msgdefs.normalize(msgtype))
 
 
+def _drain(ex, node, quiet_s: float = 0.2, limit_s: float = 3.0) -> None:
+    """After a stop signal, take what the readers still hold before the bag is closed: a loaded recorder's
+    queue of one topic can be seconds of sim time behind another's (a clean-clone CI bag lost the last 1.2 s
+    of estimates while it had the states). Spins until nothing new came for ``quiet_s`` (at most ``limit_s``:
+    publishers still running keep it busy that long)."""
+    end = time.monotonic() + limit_s
+    count, last_new = node.bag.message_count, time.monotonic()
+    while time.monotonic() < end and time.monotonic() - last_new < quiet_s:
+        ex.spin_once(timeout_sec=0.02)
+        if node.bag.message_count != count:
+            count, last_new = node.bag.message_count, time.monotonic()
+
+
 def main(argv: list[str] | None = None) -> int:
     """Strict parameters as every node (crane_description.ros_params); spun by rclpy's EventsExecutor through
     ``spin_once`` (its ``spin()`` busy-loops without dispatching in these wheels; ``spin_once`` does not), which
@@ -205,6 +218,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         while not node._stop_signal:
             ex.spin_once(timeout_sec=0.05)
+        _drain(ex, node)
     finally:
         node.close()
         try:
