@@ -40,7 +40,7 @@ from crane_msgs.srv import PlanMove
 
 from .controller import FAULT, MANUAL, STATE_NAMES, STOPPING, TRACKING, Controller, ControllerConfig
 from .goals import GoalRunner
-from .lockstep import LockstepSync
+from .lockstep import LateEstimates, LockstepSync
 from .manual_input import SCRIPT_FRAME, ManualInput
 from .params import PARAMS
 from .reference import ReferenceError
@@ -83,6 +83,10 @@ class ControllerNode(Node):
         self.lockstep = p["mode"] == "lockstep"
         self.sync = LockstepSync(sync_sway=p["sync_sway"], lag=not self.core.needs_sway)
         self.timeline = Timeline()
+        # after a reset, the old timeline's estimates still on their way: lockstep, an estimate leads the state
+        # by at most one step; realtime, the two topics' queues may drift apart (0.25 s allowed)
+        lead_s = 2 * p["control_period"] if self.lockstep else max(2 * p["control_period"], 0.25)
+        self.late = LateEstimates(lead_s)
         self.meas: dict[str, AxisMeas] | None = None
         self.meas_t = -math.inf
         self.meas_wall = time.monotonic()
@@ -144,8 +148,8 @@ class ControllerNode(Node):
         # the estimated external force per unit load mass: a non-finite one is no knowledge (0), not a bad sway
         ux, uy = (x if math.isfinite(x) else 0.0 for x in (external_x, external_y))
         sway = ({"x": Sway(sway_x, sway_x_rate, ux), "y": Sway(sway_y, sway_y_rate, uy)} if ok else None)
-        if t < self.sway_t - 1e-6 and t > self.meas_t + 1e-6:
-            return  # an estimate from before a reset, arriving late
+        if not self.late.accept(t, self.meas_t):
+            return  # an estimate of the timeline before a reset, arriving late
         self.sway = sway
         if ok:  # the watchdog's age is that of the newest valid estimate
             self.sway_t, self.sway_wall = t, time.monotonic()
@@ -171,6 +175,7 @@ class ControllerNode(Node):
         self.core = Controller(self.crane, self.cfg)
         self.manual.reset()
         self.sync.reset()
+        self.late.restart(t)
         self.meas, self.meas_t = None, -math.inf
         if self.sway_t > t + 1e-6:  # an estimate of the new timeline may have come before its state: kept
             self.sway, self.sway_t = None, -math.inf
@@ -309,7 +314,8 @@ class ControllerNode(Node):
         ready = self.meas is not None and c.state != FAULT and (not c.needs_sway or self.sway_ready())
         values = [("state", state), ("ready", ready), ("control_law", c.cfg.law), ("mode", self.p["mode"]),
                   ("command_mode", c.mode), ("newest_state_t", f"{self.meas_t:.3f}"),
-                  ("late_sway_answers", self.sync.late_answers), ("sync_sway", self.sync.sync_sway)]
+                  ("late_sway_answers", self.sync.late_answers),
+                  ("old_timeline_estimates_dropped", self.late.dropped), ("sync_sway", self.sync.sync_sway)]
         op_level, op_message, op_values = self.manual.diagnostics(c, self._clock_s())
         values += op_values
         if op_message and level != "error":

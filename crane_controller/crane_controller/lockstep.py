@@ -14,6 +14,12 @@ answer to it (stamped back in time) can arrive before the state does. Estimates 
 order, so a stamp that goes back starts a new timeline: the older estimates are dropped then, and the
 :meth:`reset` that follows when the state arrives keeps the new timeline's estimates (before, it cleared them,
 and the first state after the reset waited for an answer the estimator had already given: one sim cmd timeout).
+
+The other order also happens: the new timeline's first state comes while estimates of the old one are still on
+their way. :class:`LateEstimates` drops those (before, one of them raised the node's newest-estimate stamp, and
+every new estimate that came ahead of its own state — the estimator is often faster than this node's state
+reader — was then taken for a late one and dropped: one cmd timeout per such step until the estimates turned
+valid).
 """
 from __future__ import annotations
 
@@ -97,5 +103,43 @@ class LockstepSync:
 
     def done(self, answer: Answer) -> None:
         self.answered, self.pending = answer.stamp, None
+        self._rewound = False  # a state of this timeline answered: the next reset starts from nothing
         if not answer.synced:
             self.late_answers += 1
+
+
+@dataclass
+class LateEstimates:
+    """After a reset, which sway estimates are the old timeline's, still on their way (ROS-free).
+
+    One estimator publishes in order, so the old timeline's late estimates all come before the new one's first.
+    After :meth:`restart` (the states went back to ``t``) an estimate is taken for a late one while it is
+    stamped more than ``lead_s`` ahead of the newest state; the first estimate that is not — or one stamped back
+    in time, the new timeline's start — ends the filtering. An estimate of the new timeline that came before
+    the restart (stamped back in time then) means nothing old is left to drop.
+    """
+
+    lead_s: float  #: how far an estimate may lead the newest state (lockstep: one step; realtime: queueing)
+    dropped: int = 0  #: late estimates of an old timeline, dropped
+    _filtering: bool = False
+    _newest: float | None = None  #: the newest estimate stamp of the current timeline
+    _early: float | None = None  #: the stamp of an estimate that went back in time before the states did
+
+    def restart(self, t: float) -> None:
+        """The states went back in time, to ``t``: filter unless the new timeline's estimate of ``t`` came first."""
+        self._filtering = not (self._early is not None and abs(self._early - t) <= self.lead_s + EPS)
+        self._early = None
+
+    def accept(self, stamp: float, newest_state: float) -> bool:
+        """Whether to use the estimate stamped ``stamp``; ``newest_state`` is the newest state's stamp."""
+        back = self._newest is not None and stamp < self._newest - EPS
+        if back:  # the estimator restarted: this is the new timeline's first estimate
+            self._early = None if self._filtering else stamp
+            self._filtering = False
+        elif self._filtering:
+            if stamp > newest_state + self.lead_s + EPS:
+                self.dropped += 1
+                return False
+            self._filtering = False
+        self._newest = stamp if back or self._newest is None else max(self._newest, stamp)
+        return True

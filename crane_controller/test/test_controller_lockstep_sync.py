@@ -2,7 +2,11 @@
 (docs/architecture.md "Time")."""
 from __future__ import annotations
 
-from crane_controller.lockstep import LockstepSync
+import math
+
+import pytest
+
+from crane_controller.lockstep import LateEstimates, LockstepSync
 
 DT = 0.02
 
@@ -121,3 +125,83 @@ def test_a_reset_keeps_the_new_timelines_estimate_that_came_before_its_state():
     s.reset()  # a second reset without a rewound estimate forgets everything again
     s.on_state(0.0)
     assert s.ready() is None
+
+
+def _loop_after_reset(late_old: list[float], estimate_first: bool, steps: int = 60):
+    """The controller node's handling of one reset (LateEstimates in front of LockstepSync): ``late_old`` are
+    estimates of the old timeline that arrive after the new timeline's first state; then each new step's
+    estimate arrives before (``estimate_first``) or after its state. Returns the answers' estimates."""
+    late, sync = LateEstimates(lead_s=2 * DT), LockstepSync()
+    newest_state = -math.inf
+
+    def estimate(t: float, sway: str) -> None:
+        if late.accept(t, newest_state):
+            sync.on_estimate(t, sway)
+
+    for k in range(1, 151):  # the old timeline, to t = 3.0 s
+        newest_state = k * DT
+        sync.on_state(k * DT)
+        estimate(k * DT, f"old{k}")
+        sync.done(sync.ready())
+    newest_state = 151 * DT
+    sync.on_state(newest_state)  # the sim's last state before the reset, not answered yet
+    sync.reset()  # the state of t = 0 arrives first
+    late.restart(0.0)
+    newest_state = 0.0
+    sync.on_state(0.0)
+    for t in late_old:
+        estimate(t, "late")
+    answers = []
+    for k in range(steps):
+        if estimate_first and k > 0:
+            estimate(k * DT, f"new{k}")
+        if k > 0:
+            newest_state = k * DT
+            sync.on_state(k * DT)
+        if not estimate_first or k == 0:
+            estimate(k * DT, f"new{k}")
+        a = sync.ready()
+        answers.append(None if a is None else a.sway)
+        if a is not None:
+            sync.done(a)
+    return answers, late
+
+
+@pytest.mark.parametrize("estimate_first", [False, True])
+def test_late_estimates_of_the_old_timeline_are_dropped_and_every_new_step_is_answered(estimate_first):
+    """A clean-clone CI run: after a reset, an old estimate (t = 3.02 s) came after the new t = 0 state; the node
+    then took every new estimate that arrived ahead of its own state for a late one (one sim cmd timeout each)."""
+    answers, late = _loop_after_reset([151 * DT], estimate_first)
+    assert answers == [f"new{k}" for k in range(len(answers))]  # each step with its own estimate, at once
+    assert late.dropped == 1
+
+
+def test_late_estimates_keeps_a_new_estimate_that_came_before_the_restart():
+    late = LateEstimates(lead_s=2 * DT)
+    for k in range(1, 100):
+        assert late.accept(k * DT, k * DT)
+    assert late.accept(0.0, 99 * DT)  # the estimator restarted first: stamped back in time, the new timeline
+    late.restart(0.0)  # then the controller's state of t = 0
+    assert late.accept(DT, 0.0)  # one step ahead of the state: allowed in lockstep
+    assert late.accept(3 * DT, DT)  # and nothing is filtered any more (no old estimate can follow a new one)
+    assert late.dropped == 0
+
+
+def test_late_estimates_without_a_reset_filters_nothing():
+    late = LateEstimates(lead_s=2 * DT)
+    assert all(late.accept(k * DT, 0.0) for k in range(50))  # far ahead of the state, but no reset: kept
+
+
+def test_a_rewind_in_the_middle_of_a_timeline_does_not_keep_old_estimates_through_the_next_reset():
+    s = LockstepSync()
+    for k in range(1, 10):
+        s.on_state(k * DT)
+        s.on_estimate(k * DT, f"a{k}")
+        s.done(s.ready())
+    s.on_estimate(0.0, "b0")  # an estimator restart the states did not follow (a second estimator, a replay)
+    s.on_estimate(10 * DT, "a10")
+    s.on_state(10 * DT)
+    s.done(s.ready())  # a state of this timeline answered: the rewind is over
+    s.reset()  # a real reset now: nothing of before is kept
+    s.on_state(0.0)
+    assert s.ready() is None  # "b0", an estimate from before the reset, is not taken for the new t = 0

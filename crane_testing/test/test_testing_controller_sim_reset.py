@@ -40,9 +40,11 @@ def test_a_sim_reset_restarts_estimator_and_controller_and_the_loop_steps_on(har
     ros.spin_until(lambda: any(k.startswith("crane_sim") for k in diags), 10, "the sim's diagnostics")
     timeouts_before = int(next(v for k, v in diags.items() if k.startswith("crane_sim"))["cmd_timeouts"])
     reset = ros.wait_for_service(ResetSim, "/crane/reset", timeout_s=30)
+    # counted before the call: while it waits for the response this process may already take in the new
+    # timeline's first second (the loop runs ~10-20x real time), and counting after would skip those
+    n_before, n_sway = len(truth), len(sway)
     res = ros.call(reset, ResetSim.Request(to_rest=True), timeout_s=30)
     assert res.success, res.message
-    n_before, n_sway = len(truth), len(sway)
 
     def restarted() -> list[float]:  # the states of the new timeline (from about 0: states of the old one that
         after = [_t(m) for m in truth[n_before:]]  # were still on their way when the reset returned come first)
@@ -56,9 +58,11 @@ def test_a_sim_reset_restarts_estimator_and_controller_and_the_loop_steps_on(har
     assert max(steps) == pytest.approx(0.02, abs=1e-6)  # every step answered: no state skipped or repeated
     ros.spin_for(1.5)  # a diagnostics period
     sim = next(v for k, v in diags.items() if k.startswith("crane_sim"))
-    assert int(sim["cmd_timeouts"]) == timeouts_before, sim  # every new state answered within cmd_timeout_s
-    assert timeouts_before == 0  # nor did the start-up time out: the sim waits quietly for its first answer
     est = next(v for k, v in diags.items() if k.startswith("crane_estimator"))
+    ctl = next((v for k, v in diags.items() if k.startswith("crane_controller")), None)
+    # every new state answered within cmd_timeout_s
+    assert int(sim["cmd_timeouts"]) == timeouts_before, (sim, est, ctl)
+    assert timeouts_before == 0  # nor did the start-up time out: the sim waits quietly for its first answer
     assert int(est["restarts"]) >= 1, (est, est_proc.tail())
     fresh = [s for s in sway[n_sway:] if _t(s) < 1.3]  # estimates on the new timeline
     assert len(fresh) > 50  # one per 20 ms step
