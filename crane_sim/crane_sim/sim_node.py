@@ -108,7 +108,6 @@ class SimNode(Node):
         self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
         wall_timer(self, DIAGNOSTICS_PERIOD_S, self._publish_diagnostics)  # also while stepping waits
         self._wall_start, self._sim_start = time.monotonic(), 0.0
-        self._last_diagnostics = self._wall_start
         self._rate_mark = (self._wall_start, 0.0)  # (wall, sim) at the last diagnostics: recent realtime factor
         self.create_service(ResetSim, "reset", self._on_reset)
         # sim/stop, not stop: `stop` is the controller's controlled stop (docs/architecture.md interfaces)
@@ -237,11 +236,6 @@ class SimNode(Node):
     def _realtime_tick(self) -> None:
         if not self.stopped and self.context.ok():
             self._advance()
-        # defensive: a sim whose steps overrun their period keeps the executor on this timer; should the 1 s
-        # diagnostics timer be served late behind it, the report that says "slower than real time" is sent from
-        # here once it is half a period late (not observed: the test's silent sim was a refused parameter)
-        if time.monotonic() >= self._last_diagnostics + DIAGNOSTICS_PERIOD_S * 1.5:
-            self._publish_diagnostics()
 
     # ---- services ----------------------------------------------------------------------------------------
     def _on_reset(self, req: ResetSim.Request, res: ResetSim.Response) -> ResetSim.Response:
@@ -287,7 +281,6 @@ class SimNode(Node):
     def _publish_diagnostics(self) -> None:
         if not self.context.ok():
             return
-        self._last_diagnostics = time.monotonic()
         factor = self.realtime_factor()
         slow = self.mode == "realtime" and not self.stopped and factor < self.realtime_warn_factor
         hits = sum(self.sim.end_stop_hits.values())
