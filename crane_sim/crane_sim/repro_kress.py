@@ -59,12 +59,14 @@ def notch_filter(wn: float, zeta: float, dt: float) -> tuple[np.ndarray, np.ndar
 
 def simulate(coulomb: Sequence[float] | float = 0.0, stiction: Sequence[float] | float = 0.0, *,
              length_factor: Sequence[float] | float = 1.0, speed_steps: Sequence[int] | int = 0,
-             quantizer_mode: str = "round", step_angle: float = 0.1, prefilter: bool = True,
-             t_end: float = 45.0, dt: float = 1e-2, crane: str = CRANE) -> tuple[np.ndarray, np.ndarray, float]:
-    """Batched [kress] run (broadcast over coulomb, stiction, length_factor, speed_steps): returns
-    (t (K,), sway (K, B), θ_ss). The force step is F0 = (M+m) g ``step_angle`` (θ_ss = step_angle);
-    speed_steps N > 0 quantizes the notch output N:1 of full scale F0 (0 = continuous); ``prefilter=False``
-    applies the raw step (no notch).
+             quantizer_mode: str = "round", step_angle: Sequence[float] | float = 0.1,
+             prefilter: Sequence[bool] | bool = True, t_end: float = 45.0, dt: float = 1e-2,
+             crane: str = CRANE) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Batched [kress] run (broadcast over coulomb, stiction, length_factor, speed_steps, step_angle,
+    prefilter): returns (t (K,), sway (K, B), θ_ss (B,)). The force step is F0 = (M+m) g ``step_angle``
+    (θ_ss = step_angle); speed_steps N > 0 quantizes the notch output N:1 of full scale F0 (0 = continuous);
+    ``prefilter`` False applies the raw step (no notch). One batch costs about as much as one column: the
+    per-step cost is Python's, so callers put every column they need into one run.
 
     Each step: the friction decides stick/slip from the plant's holding force (a prescribed zero acceleration);
     a stuck scenario gets its holding force (acceleration 0, velocity reset to 0), a sliding one the command plus
@@ -72,32 +74,34 @@ def simulate(coulomb: Sequence[float] | float = 0.0, stiction: Sequence[float] |
     """
     model0 = make_model(crane, "planar")
     M, m, L, g = (float(model0.params[k]) for k in ("m_t", "m_p", "l", "g"))
-    co, st, lf, ns = np.broadcast_arrays(*(np.atleast_1d(np.asarray(x, float)) for x in (
-        coulomb, stiction, length_factor, speed_steps)))
+    co, st, lf, ns, sa, pf = np.broadcast_arrays(*(np.atleast_1d(np.asarray(x, float)) for x in (
+        coulomb, stiction, length_factor, speed_steps, step_angle, prefilter)))
     model = model0.with_params(l=L * lf) if np.any(lf != 1.0) else model0
-    if not step_angle > 0.0:
+    if not np.all(sa > 0.0):
         raise ValueError(f"step_angle must be > 0 rad, got {step_angle}")
-    f0 = (M + m) * g * step_angle
-    theta_ss = f0 / ((M + m) * g)
+    f0 = (M + m) * g * sa
     n = int(round(t_end / dt))
     b, a = notch_filter(force_input_frequency(M, m, L, g), ZETA, dt)
-    filtered = signal.lfilter(b, a, np.full(n + 1, f0)) if prefilter else np.full(n + 1, f0)
+    unit = signal.lfilter(b, a, np.ones(n + 1))
     cmd = np.empty((n + 1,) + co.shape)
     for idx in np.ndindex(co.shape):
+        shaped = f0[idx] * (unit if pf[idx] else np.ones(n + 1))
         steps = int(ns[idx])
-        cmd[(slice(None),) + idx] = SpeedQuantizer(steps, f0, quantizer_mode)(filtered) if steps else filtered
-    linear = not np.any(ns > 0)  # a quantized command is a staircase: hold it (ZOH)
+        cmd[(slice(None),) + idx] = SpeedQuantizer(steps, f0[idx], quantizer_mode)(shaped) if steps else shaped
+    # continuous commands: linear between samples; a quantized one is a staircase: held (ZOH)
+    linear = ns == 0
     fric = StickSlipFriction(FrictionParams(0.0, co, st), shape=co.shape)
     q, qd = np.zeros(co.shape + (model.n,)), np.zeros(co.shape + (model.n,))
     sway = np.empty((n + 1,) + co.shape)
     sway[0] = q[..., model.index("sway_x")]
     friction = {"trolley": fric}
-    for k in range(n):  # continuous commands: linear between samples; stuck scenarios hold their holding force
-        end = {"trolley": AxisInput(FORCE, cmd[k + 1])} if linear else None
+    for k in range(n):  # stuck scenarios hold their holding force
+        end = None if not linear.any() else {
+            "trolley": AxisInput(FORCE, cmd[k + 1] if linear.all() else np.where(linear, cmd[k + 1], cmd[k]))}
         q, qd, _ = physics_step(model, k * dt, q, qd, dt, {"trolley": AxisInput(FORCE, cmd[k])}, inputs_end=end,
                                 friction=friction)
         sway[k + 1] = q[..., model.index("sway_x")]
-    return np.arange(n + 1) * dt, sway, theta_ss
+    return np.arange(n + 1) * dt, sway, f0 / ((M + m) * g)
 
 
 def peak_to_peak(t: np.ndarray, sway: np.ndarray, window: tuple[float, float]) -> np.ndarray:
@@ -111,8 +115,12 @@ def table2(window: tuple[float, float] = (25.0, 45.0), **kwargs) -> list[dict]:
     st = [r[1] for r in TABLE2]
     co = [r[2] for r in TABLE2]
     t, sway, _ = simulate(co, st, t_end=window[1], **kwargs)
-    res = peak_to_peak(t, sway, window)
-    return [dict(ratio=r[0], stiction=r[1], coulomb=r[2], paper=r[3], ours=float(x)) for r, x in zip(TABLE2, res)]
+    return _table2_dicts(peak_to_peak(t, sway, window))
+
+
+def _table2_dicts(residual: np.ndarray) -> list[dict]:
+    return [dict(ratio=r[0], stiction=r[1], coulomb=r[2], paper=r[3], ours=float(x))
+            for r, x in zip(TABLE2, residual)]
 
 
 def normalized_residual(window: tuple[float, float] = (25.0, 45.0), step_angle: float = 0.01,
@@ -127,15 +135,29 @@ def normalized_residual(window: tuple[float, float] = (25.0, 45.0), step_angle: 
 def steady_state_angle(window: tuple[float, float] = (25.0, 45.0)) -> float:
     """rad: |mean sway| at steady state without friction ([kress]: "approximately 0.1 rad")."""
     t, sway, _ = simulate(t_end=window[1])
+    return _steady_state(t, sway[:, 0], window)
+
+
+def _steady_state(t: np.ndarray, sway: np.ndarray, window: tuple[float, float]) -> float:
     sel = (t >= window[0]) & (t <= window[1])
     return float(abs(sway[sel].mean()))
 
 
-def reproduce_rows() -> list[Row]:
+def reproduce_rows(window: tuple[float, float] = (25.0, 45.0)) -> list[Row]:
     """[kress] rows: Table 2 (21 printed residuals), the length-factor curve (8 points of the reconstructed
-    analytic curve, crane_description.physics.length_factor_residual) and the steady-state angle."""
+    analytic curve, crane_description.physics.length_factor_residual) and the steady-state angle — all three
+    studies as columns of one batched run (the same numbers as :func:`table2`, :func:`normalized_residual` and
+    :func:`steady_state_angle`, a third of the time)."""
+    lfs = np.array(LENGTH_FACTORS)
+    n2, nl = len(TABLE2), len(lfs)
+    co = np.concatenate([[r[2] for r in TABLE2], np.zeros(nl + 1)])
+    st = np.concatenate([[r[1] for r in TABLE2], np.zeros(nl + 1)])
+    lf = np.concatenate([np.ones(n2), lfs, [1.0]])
+    step = np.concatenate([np.full(n2, 0.1), np.full(nl, 0.01), [0.1]])
+    t, sway, theta_ss = simulate(co, st, length_factor=lf, step_angle=step, t_end=window[1])
+    p2p = peak_to_peak(t, sway, window)
     rows = []
-    for r in table2():
+    for r in _table2_dicts(p2p[:n2]):
         tol = max(0.15 * r["paper"], 0.002)
         rows.append(Row(source="[kress] Table 2", quantity=f"residual p2p, stiction/Coulomb {r['ratio']}, "
                         f"Fs {r['stiction']:g} N, Fc {r['coulomb']:g} N", ours=round(r["ours"], 6), unit="rad",
@@ -143,16 +165,17 @@ def reproduce_rows() -> list[Row]:
                         why="paper prints 1-2 significant digits and not its friction law (ours: Karnopp "
                             "stick-slip); 15 % (at least 0.002 rad) still separates rows whose Coulomb force "
                             "differs by 25 N"))
-    lfs = np.array(LENGTH_FACTORS)
-    for lf, x in zip(lfs, normalized_residual(length_factor=lfs)):
-        ref = float(length_factor_residual(lf, ZETA))
-        rows.append(Row(source="[kress] Fig. 3", quantity=f"normalized residual at length factor {lf:g}",
+    normalized = p2p[n2:n2 + nl] / 2.0 / theta_ss[n2:n2 + nl]
+    for x_lf, x in zip(lfs, normalized):
+        ref = float(length_factor_residual(x_lf, ZETA))
+        rows.append(Row(source="[kress] Fig. 3", quantity=f"normalized residual at length factor {x_lf:g}",
                         ours=round(float(x), 6), unit="1", tolerance=round(0.05 * ref, 6), provenance=RECONSTRUCTED,
                         expected=round(ref, 6),
                         why="Fig. 3 is not printed as numbers: the reference is the notch's analytic residual "
                             "|N(j w/sqrt(LF))|; 5 % = the nonlinear plant's amplitude-dependent detuning"))
     rows.append(Row(source="[kress] Sec. 3", quantity="steady-state angle of the force step, no friction",
-                    ours=round(steady_state_angle(), 6), unit="rad", tolerance=0.005, provenance=PRINTED, paper=0.1,
+                    ours=round(_steady_state(t, sway[:, -1], window), 6), unit="rad", tolerance=0.005,
+                    provenance=PRINTED, paper=0.1,
                     why="paper: 'approximately 0.1 rad'; the step F0 = (M+m) g 0.1 is chosen for it, so the row "
                         "checks only the plant's statics", discriminating=False))
     return rows

@@ -81,10 +81,9 @@ def test_steady_state_angle(rows):
 
 
 def test_tuned_notch_removes_residual_unfiltered_step_does_not():
-    res = r4.normalized_residual(prefilter=True)
-    raw = r4.normalized_residual(prefilter=False)
-    assert res[0] < 1e-3
-    assert raw[0] == pytest.approx(1.0, rel=0.02)
+    res, raw = r4.normalized_residual(prefilter=[True, False])  # one batched run, a column each
+    assert res < 1e-3
+    assert raw == pytest.approx(1.0, rel=0.02)
 
 
 def test_speed_discretization_needs_10_to_1():
@@ -100,3 +99,23 @@ def test_speed_discretization_needs_10_to_1():
 def test_bad_step_raises():
     with pytest.raises(ValueError, match="step_angle"):
         r4.simulate(step_angle=0.0, t_end=0.1)
+    with pytest.raises(ValueError, match="step_angle"):
+        r4.simulate(step_angle=[0.1, -0.1], t_end=0.1)
+
+
+def test_one_batch_gives_each_column_what_its_own_run_gives():
+    """The reproduction puts Table 2, the length-factor curve and the steady state into one run: a column's
+    result must not depend on its neighbours (step size, rope, friction, prefilter, quantizer)."""
+    kw = dict(t_end=3.0)
+    t, both, theta = r4.simulate([50.0, 0.0, 0.0], [100.0, 0.0, 0.0], length_factor=[1.0, 1.5, 1.0],
+                                 step_angle=[0.1, 0.01, 0.1], prefilter=[True, True, False], **kw)
+    for i, (co, st, lf, sa, pf) in enumerate([(50.0, 100.0, 1.0, 0.1, True), (0.0, 0.0, 1.5, 0.01, True),
+                                              (0.0, 0.0, 1.0, 0.1, False)]):
+        _, alone, th = r4.simulate(co, st, length_factor=lf, step_angle=sa, prefilter=pf, **kw)
+        np.testing.assert_allclose(both[:, i], alone[:, 0], rtol=0, atol=1e-12)
+        assert theta[i] == pytest.approx(th[0])
+    _, mixed, _ = r4.simulate(speed_steps=[0, 10], **kw)  # a quantized column is held, a continuous one is not
+    _, lin, _ = r4.simulate(**kw)
+    _, zoh, _ = r4.simulate(speed_steps=10, **kw)
+    np.testing.assert_allclose(mixed[:, 0], lin[:, 0], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(mixed[:, 1], zoh[:, 0], rtol=0, atol=1e-12)
