@@ -28,6 +28,7 @@ from crane_testing.estimated import EstimatorSway
 
 from crane_controller.controller import Controller, ControllerConfig
 from crane_controller.manual import ManualConfig, StickInput
+from crane_estimator.rope_id import RopeIdConfig, RopeIdentifier, identifiable
 
 CYCLES = {"hoang_lab": 0.02, "industrial_overhead_5t": 0.04, "ornl_overhead": 0.02}
 EXTRA_CYCLES = {"container_gantry_45t": 0.04}  #: not seed cranes: --cranes only (a velocity-driven hoist: hoisting
@@ -36,6 +37,9 @@ SHAPERS = ("zv", "zvd", "ei", "umzvd")
 FEEDBACK_SHAPERS = ("zvd", "umzvd")  #: the shapers also run with sway feedback (the EKF runs are the costly ones)
 FEEDBACK_LAW = "lqr"
 PHYSICS_DT = 0.005  #: s, the sim's RK4 step (ω·h ≤ 0.033 on these cranes' modes; the IMU rates divide it)
+#: feedback sessions identify the rope (crane_estimator.rope_id) on cranes whose rope no joint measures; the EKF
+#: and the lqr design take it (--rope-id off: the description's rope throughout, the figures before it)
+ROPE_ID = True
 
 
 def session_rows(crane, rng: np.random.Generator, period: float, releases: int = 3) -> tuple[list[dict], float]:
@@ -84,7 +88,7 @@ def operator_of(rows: list[dict], antisway: bool):
 
 
 def run_session(name: str, rows, t_end: float, shaper: str, feedback: bool, rope_factor: float = 1.0,
-                gust: tuple | None = None):
+                gust: tuple | None = None, rope_id: bool | None = None):
     crane = load(name)
     dt = {**CYCLES, **EXTRA_CYCLES}[name]
     cfg = SimConfig(crane=name, control_period=dt, physics_dt=PHYSICS_DT, imu_noise=feedback, seed=1,
@@ -95,8 +99,17 @@ def run_session(name: str, rows, t_end: float, shaper: str, feedback: bool, rope
     source = None
     if feedback:
         est = EstimatorSway(crane)
+        use_id = ROPE_ID if rope_id is None else rope_id
+        rid = RopeIdentifier(RopeIdConfig.for_crane(crane)) if use_id and identifiable(crane) else None
 
         def source(sim_, imu, joints):
+            if rid is not None:  # the rope from the hook IMU and the trolley encoder: EKF and lqr take it
+                v = joints["trolley"].velocity
+                for smp in imu:
+                    rope = rid.imu(smp.stamp, smp.accel, smp.gyro, v)
+                    if rope is not None:
+                        est.est.set_rope(rope)
+                        ctl.retune_rope(rope)
             s = est(sim_, imu, joints)
             return s if est.valid else None
     antisway = shaper != "none"
@@ -159,10 +172,15 @@ def main() -> None:
     ap.add_argument("--condition-sessions", type=int, default=10, help="sessions for rope+20%% and gust")
     ap.add_argument("--conditions", nargs="+", default=["nominal", "rope+20%", "gust"])
     ap.add_argument("--per-release", action="store_true", help="print each release's figures and missed bounds")
+    ap.add_argument("--rope-id", choices=("on", "off"), default="on",
+                    help="feedback: identify the rope from the hook IMU (cranes without a hoist joint)")
     args = ap.parse_args()
+    global ROPE_ID
+    ROPE_ID = args.rope_id == "on"
     t_wall = time.time()
     print(f"bench_operator: {args.sessions} sessions per crane, seed {args.seed}, feedback = {FEEDBACK_LAW} + "
-          f"pendulum EKF (IMU noise on), open loop = feedforward (truth not used)")
+          f"pendulum EKF (IMU noise on), rope identification {args.rope_id}, open loop = feedforward (truth not "
+          f"used)")
     hdr = (f"{'crane':24s} {'condition':9s} {'shaper':6s} {'fb':3s} {'n':>3s} {'res max°':>8s} {'res p50°':>8s} "
            f"{'vs unsh max':>11s} {'vs unsh p50':>11s} {'rest max mm':>11s} {'rest p50 mm':>11s} "
            f"{'OT/v s':>7s} {'OT max m':>8s} {'lag s':>6s} {'≤bounds':>7s} {'floor°':>7s}")

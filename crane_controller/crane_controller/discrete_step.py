@@ -71,6 +71,24 @@ class DiscreteLawStep:
     """Mixin of :class:`Controller`: uses its lqg, asmc, limits, mode, dt, v_prev/v_int, state, reference,
     rope_now, _limit, _force_for, _feedforward_force."""
 
+    def retune_rope(self, rope_length: float) -> bool:
+        """lqr on a crane whose rope the hoist joint does not measure: redesign on an identified ``rope_length``
+        (the estimator's, :mod:`crane_estimator.rope_id`), mid-motion with the nominal replayed
+        (:meth:`crane_controller.lqg.LqgAxis.retune`); a change within the gain schedule's step
+        (``LqgAxis.reschedule``, 2 %) is ignored. A shaper keeps the rope it started with (a shaper switched
+        inside its window throws the load: operator mode's shaper takes the rope once the axes are at rest,
+        :meth:`crane_controller.manual.ManualReference.set_rope_scale`). True when the design changed."""
+        if not (math.isfinite(rope_length) and self.crane.rope.contains(rope_length)):
+            return False
+        self.rope_identified = float(rope_length)  # operator mode's shaper takes it between moves
+        if self.cfg.law != "lqr":
+            return False
+        changed = False
+        for L in self.lqg.values():
+            if abs(rope_length / L.d.rope_length - 1.0) > L.reschedule and L.retune(rope_length):
+                changed = True
+        return changed
+
     def _rebase_nominal(self, tau: float, refs: dict[str, AxisRef], meas: dict[str, AxisMeas]) -> None:
         """The LQG nominal follows the reference: a new move starts it at rest at the plan's start; once the
         reference is over (plan end, stop end, hold) it is put at rest at the reference's end, so the feedback

@@ -31,12 +31,11 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from scipy.linalg import expm, solve_discrete_are
 
-from . import linear_models
+from . import linear_models, lqg_nominal
 
-IDEAL_DRIVE_LAG = 1e-3  #: s, τ used for an ideal velocity drive (the simulator's physics step)
-#: the nominal's lagged pieces (:func:`_lagged_piece`): (up to span × τ, steps of step × τ) while the lag's
-#: acceleration decays (e^−16 = 1e−7 of it is left after 16 τ)
-FAST_GRID = ((8.0, 0.25), (16.0, 1.0))
+from .lqg_nominal import IDEAL_DRIVE_LAG  # s, τ of an ideal velocity drive
+
+REPLAY_STEPS = 20000  #: :meth:`LqgAxis.retune` replays at most this many steps of motion since the last rest
 
 
 @dataclass(frozen=True)
@@ -259,6 +258,7 @@ class LqgAxis:
         N = self.d.Phi.shape[0]
         self.z_nom = np.zeros(N)
         self.z_dev = np.zeros(N)
+        self._restart_history()
 
     def _design(self, l: float) -> LqgDesign:
         self._rope = l
@@ -284,14 +284,17 @@ class LqgAxis:
     def accept_position(self) -> None:
         """The position deviation becomes the nominal's: the feedback stops where the disturbance left the axis
         instead of pulling it back (operator mode, when the reference comes to rest)."""
-        self.z_nom[0] += self.z_dev[0]
-        self.z_dev[0] = 0.0
+        shift, self.z_dev[0] = self.z_dev[0], 0.0
+        self.z_nom[0] += shift
+        if self._history is not None:
+            self._base[0] += shift  # the position enters the nominal linearly: the replay takes the same shift
 
     def reset(self, position: float, velocity: float = 0.0) -> None:
         """Nominal at rest (or at ``velocity``) at ``position``, no sway; the deviation keeps what is measured."""
         self.z_nom[:] = 0.0
         self.z_nom[0], self.z_nom[1] = position, velocity
         self.z_dev[:] = 0.0
+        self._restart_history()
 
     def rebase(self, position: float, velocity: float = 0.0) -> None:
         """A new nominal at rest (or at ``velocity``) at ``position``; the deviation takes the rest, so the total
@@ -300,12 +303,14 @@ class LqgAxis:
         self.z_nom = np.zeros_like(total)
         self.z_nom[0], self.z_nom[1] = position, velocity
         self.z_dev = total - self.z_nom
+        self._restart_history()
 
     def align_motion(self) -> None:
         """Move the position and speed deviation into the nominal (a stop abandons the plan's position: the
         feedback must not chase it during the stop); the sway deviation stays."""
         self.z_nom[:2] += self.z_dev[:2]
         self.z_dev[:2] = 0.0
+        self._restart_history()  # (the sway of the nominal is mid-swing here: a retune replays from this state)
 
     def total_sway(self) -> tuple[float, float]:
         """(hook angle, rate) the filter believes the load has (nominal + deviation)."""
@@ -335,84 +340,43 @@ class LqgAxis:
 
     def advance(self, u_ff: float, du_applied: float) -> None:
         """Predict the next step: the nominal with the feedforward, the deviation with the applied correction."""
-        z_lin = self.d.Phi @ self.z_nom + self.d.Gamma[:, 0] * u_ff
-        if self.d.n_angles == 1:  # the pendulum's own nonlinearity, so a large planned swing is not a deviation
-            z_lin[:4] = self._nonlinear_nominal(u_ff)
-        self.z_nom = z_lin
+        self.z_nom = self._nominal_step(self.z_nom, u_ff)
         self.z_dev = self.d.Phi @ self.z_dev + self.d.Gamma[:, 0] * du_applied
+        if self._history is not None:
+            self._history.append(u_ff)
+            if len(self._history) > REPLAY_STEPS:
+                self._history = None  # too long a motion to replay: a retune then waits for the next rest
+
+    def _nominal_step(self, z: np.ndarray, u_ff: float) -> np.ndarray:
+        z_lin = self.d.Phi @ z + self.d.Gamma[:, 0] * u_ff
+        if self.d.n_angles == 1:  # the pendulum's own nonlinearity, so a large planned swing is not a deviation
+            z_lin[:4] = lqg_nominal.nonlinear_step(self.crane, self.axis, self.d, self.dt, self.latency, z, u_ff)
+        return z_lin
 
     def _nonlinear_nominal(self, u_now: float, substeps: int = 8) -> np.ndarray:
-        """[p, v, θ, θ̇] after one period of θ̈ = −(g/l) sin θ − (a/l) cos θ ([hoang2014] eq. 2 with the trolley
-        acceleration a as input), the delayed commands applied as :func:`discretise` models them (the first r s of
-        the period u_{k−D−1}, then u_{k−D}). Force drives: a = u, RK4 on the four states, ``substeps`` per period.
-        Velocity drives: the lag v̇ = (u − v)/τ is solved exactly on each constant-command piece,
-        v = u + (v0 − u) e^{−s/τ}, p likewise, so only the pendulum is integrated (RK4 with a(s) at its stage
-        times): a grid of steps ≤ τ over the first 8 τ, where a(s) decays, then ``substeps`` per period. (RK4 on
-        the stiff lag itself needed steps < 2.8 τ over the whole period: 40 substeps at 20 ms on an ideal drive,
-        τ = 1 ms — 43 % of an operator feedback session's CPU.)"""
-        d, h = self.d, self.dt
-        D = int(math.floor(self.latency / h + 1e-9))
-        r = self.latency - D * h
-        r = 0.0 if r < 1e-9 * h else r
-        past = self.z_nom[4:]
-        u_at = lambda lag: u_now if lag == 0 else float(past[lag - 1])  # noqa: E731
-        g, l = self.crane.gravity, d.rope_length
-        x = self.z_nom[:4].copy()
-        for dur, u in ((r, u_at(D + 1) if r else 0.0), (h - r, u_at(D))):
-            if dur <= 0:
-                continue
-            if d.input == "acceleration":
-                x = _rk4_force(x, u, dur, max(1, int(math.ceil(substeps * dur / h))), g, l)
-            else:
-                tau = max(self.crane.axis(self.axis).drive.time_constant, IDEAL_DRIVE_LAG)
-                x = _lagged_piece(x, u, dur, tau, h / substeps, g, l)
-        return x
+        """[p, v, θ, θ̇] of the nominal after one period (:func:`crane_controller.lqg_nominal.nonlinear_step`)."""
+        return lqg_nominal.nonlinear_step(self.crane, self.axis, self.d, self.dt, self.latency, self.z_nom, u_now,
+                                          substeps)
 
+    def retune(self, rope_length: float) -> bool:
+        """The design at an identified ``rope_length`` (a rope the crane does not measure: no hoist joint), mid
+        motion included: the nominal is replayed on the new model from the last rest with the feedforward applied
+        since, and the deviation takes the rest of the filter's belief (nominal + deviation unchanged). Switching
+        the model without the replay leaves the old model's swing in the nominal: the feedback then drives that
+        difference into the load. False (nothing changed) when the rope is outside the crane's range or the
+        motion since the last rest is longer than ``REPLAY_STEPS``."""
+        if not (math.isfinite(rope_length) and self.crane.rope.contains(rope_length)) or self._history is None:
+            return False
+        total = self.z_nom + self.z_dev
+        self.d = self._design(rope_length)
+        z = self._base.copy()
+        for u in self._history:
+            z = self._nominal_step(z, u)
+        self.z_nom = z
+        self.z_dev = total - z
+        return True
 
-def _rk4_force(x: np.ndarray, a: float, dur: float, m: int, g: float, l: float) -> np.ndarray:
-    """[p, v, θ, θ̇] after ``dur`` s of trolley acceleration ``a``: RK4, ``m`` steps."""
-    p, v, th, w = (float(c) for c in x)
-    hs = dur / m
-    gl, al = g / l, a / l
-    f = lambda t_: -gl * math.sin(t_) - al * math.cos(t_)  # noqa: E731
-    for _ in range(m):
-        k1t, k1w = w, f(th)
-        k2t, k2w = w + 0.5 * hs * k1w, f(th + 0.5 * hs * k1t)
-        k3t, k3w = w + 0.5 * hs * k2w, f(th + 0.5 * hs * k2t)
-        k4t, k4w = w + hs * k3w, f(th + hs * k3t)
-        th += hs / 6 * (k1t + 2 * k2t + 2 * k3t + k4t)
-        w += hs / 6 * (k1w + 2 * k2w + 2 * k3w + k4w)
-    p += v * dur + 0.5 * a * dur * dur
-    v += a * dur
-    return np.array([p, v, th, w])
-
-
-def _lagged_piece(x: np.ndarray, u: float, dur: float, tau: float, h_slow: float, g: float, l: float) -> np.ndarray:
-    """[p, v, θ, θ̇] after ``dur`` s of the speed command ``u`` through the lag τ (see _nonlinear_nominal)."""
-    p0, v0, th, w = (float(c) for c in x)
-    dv = v0 - u
-    grid, s0 = [], 0.0
-    for span, step in FAST_GRID:  # (up to span·τ, steps of step·τ)
-        end = min(dur, span * tau)
-        if end > s0:
-            m = max(1, int(math.ceil((end - s0) / (step * tau))))
-            grid += [s0 + (end - s0) * (i + 1) / m for i in range(m)]
-            s0 = end
-    fast = s0
-    if dur > fast:
-        n = max(1, int(math.ceil((dur - fast) / h_slow)))
-        grid += [fast + (dur - fast) * (i + 1) / n for i in range(n)]
-    gl = g / l
-    f = lambda s_, t_: -gl * math.sin(t_) + (dv / tau) * math.exp(-s_ / tau) / l * math.cos(t_)  # noqa: E731
-    s0 = 0.0
-    for s1 in grid:
-        hs = s1 - s0
-        k1t, k1w = w, f(s0, th)
-        k2t, k2w = w + 0.5 * hs * k1w, f(s0 + 0.5 * hs, th + 0.5 * hs * k1t)
-        k3t, k3w = w + 0.5 * hs * k2w, f(s0 + 0.5 * hs, th + 0.5 * hs * k2t)
-        k4t, k4w = w + hs * k3w, f(s1, th + hs * k3t)
-        th += hs / 6 * (k1t + 2 * k2t + 2 * k3t + k4t)
-        w += hs / 6 * (k1w + 2 * k2w + 2 * k3w + k4w)
-        s0 = s1
-    e = math.exp(-dur / tau)
-    return np.array([p0 + u * dur + dv * tau * (1.0 - e), u + dv * e, th, w])
+    def _restart_history(self) -> None:
+        """The nominal is at rest (or was set) here: the replay of :meth:`retune` starts from it."""
+        self._base = self.z_nom.copy()
+        self._history = []

@@ -162,6 +162,17 @@ class ManualReference:
         self.rested = {a: True for a in axes}  #: the axis' shaped reference is at rest
         self.just_rested: list[str] = []  #: axes that came to rest this step (the laws' nominal goes to rest)
         self.seq = self._sequence(config.shaper, rope_length)
+        self._rope_scale, self._scale_pending = 1.0, None
+
+    def set_rope_scale(self, scale: float) -> None:
+        """An identified rope as a factor on the one given to :meth:`step` (a crane whose rope no joint measures).
+        It takes effect at the next press of the stick from rest (every axis at rest): a shaper whose delays change
+        inside its window leaves the load swinging (hoang_lab, the rope told 20 % short, the shaper switched to the
+        true rope 1.5–2 s into a microspeed press: 0.07–0.12° left, 3–5× the unchanged shaper's), and switched
+        at the rest itself its longer window takes the axis out of rest again (the rest's nominal handling runs
+        twice: 0.0056 → 0.059° after a microspeed release)."""
+        if math.isfinite(scale) and scale > 0 and scale != self._rope_scale:
+            self._scale_pending = scale
 
     # ---- shaper at the current rope ------------------------------------------------------------------------
     def modes(self, rope: float) -> tuple[float, float]:
@@ -237,8 +248,11 @@ class ManualReference:
 
     def step(self, t: float, rope: float) -> tuple[dict[str, AxisRef], dict[str, AxisRef]]:
         """The reference at t (this step) and at t + dt (the next), after taking this step's stick."""
+        if self._scale_pending is not None and all(self.rested.values()) and (
+                self.stick is not None and any(self.stick.deflection(a) for a in self.axes)):
+            self._rope_scale, self._scale_pending = self._scale_pending, None  # at the press from rest only
         if math.isfinite(rope) and rope > 0:
-            self.rope = rope
+            self.rope = rope * self._rope_scale
         name = self.cfg.shaper if self.antisway else "none"
         self.seq = self._sequence(name, self.rope)
         nxt: dict[str, AxisRef] = {}

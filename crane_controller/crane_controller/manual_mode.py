@@ -19,6 +19,7 @@ class ManualMode:
     _manual_hoist_note = ""
     _hoist_cmd = 0.0  #: m/s, the hoist speed last commanded (MANUAL on a velocity-driven hoist)
     _manual_resting: set = frozenset()
+    rope_identified: float | None = None  #: m, an identified rope (:meth:`DiscreteLawStep.retune_rope`)
 
     def enter_manual(self, t: float, config: ManualConfig | None = None) -> str:
         """Enter MANUAL: "" when entered (or already in it), else the refusal reason."""
@@ -101,6 +102,8 @@ class ManualMode:
             self._nominal_ref, self._nominal_at_rest = self.reference, True
             self._manual_resting = set()  #: axes whose reference reported rest at t + dt last step
         m = self._manual
+        if self.rope_identified is not None:
+            m.set_rope_scale(self.rope_identified / self.rope_length)
         refs, nxt = m.step(t, self.rope_now)
         came_to_rest, self._manual_resting = self._manual_resting, set(m.just_rested)
         for a, L in self.lqg.items():

@@ -92,8 +92,9 @@ class LinearCrane:
 
 
 def session(name, stick_at, duration, shaper="zvd", law="partial_state", pass_rope=True, rope_rate=0.0,
-            config=None, sway_ok_at=None, plant_rope=None, start=None):
-    """Run the core in MANUAL on the plant; ``stick_at(t)`` → (StickInput | None, antisway)."""
+            config=None, sway_ok_at=None, plant_rope=None, start=None, retune_at=None):
+    """Run the core in MANUAL on the plant; ``stick_at(t)`` → (StickInput | None, antisway); ``retune_at``:
+    (t, rope) — from t on the controller is given that identified rope (:meth:`Controller.retune_rope`)."""
     crane = load(name)
     dt = CYCLES.get(name, 0.02)
     plant = LinearCrane(crane, plant_rope, rope_rate, start)
@@ -107,6 +108,8 @@ def session(name, stick_at, duration, shaper="zvd", law="partial_state", pass_ro
         c.set_stick(stick, antisway)
         th, thd = plant.sway
         ok = True if sway_ok_at is None else sway_ok_at(t)
+        if retune_at is not None and t >= retune_at[0]:
+            c.retune_rope(retune_at[1])
         meas = {"trolley": AxisMeas(plant.x, plant.v), "bridge": AxisMeas(plant.bridge, 0.0)}
         out = c.update(t, meas, {"x": Sway(th, thd), "y": Sway()} if ok else None, sway_ok=ok,
                        why_not="" if ok else "estimate stale", rope_length=plant.rope if pass_rope else None)
@@ -308,3 +311,67 @@ def test_lqr_microspeed_release_comes_to_rest_without_a_kick_or_a_creep(rope):
     assert res <= math.radians(0.003), f"{math.degrees(res):.4f} deg after a microspeed release"
     L = c.lqg["trolley"]
     assert L.nominal[1] == 0.0 and abs(L.nominal[2]) <= math.radians(1e-4)  # the nominal at rest, not swinging
+
+
+def test_lqr_rope_20_percent_long_identified_mid_move():
+    """lqr in MANUAL, the rope 20 % longer than the description's and measured by no joint, the true sway fed
+    back: a microspeed press released after ~1 period (issue 17's misses: hoang_lab session 4, ornl_overhead
+    session 4). On the description's rope the lqr's nominal is the wrong pendulum (0.0136° here, 3.5 % of the
+    unshaped 0.39°; through the EKF in bench_operator 0.025°, 32 %); given the rope mid-move (as
+    crane_estimator.rope_id has it ~0.9 period after the press), the design is redone and its nominal replayed
+    (LqgAxis.retune): 0.0053°, 1.3 % — the shaper keeps the description's rope until the next press.
+    (ornl_overhead, the same release: 0.0100 → 0.0033°; not run here, 19 s.)"""
+    name = "hoang_lab"
+    crane = load(name)
+    rope = 1.2 * crane.rope.length
+    T = _period(name) * math.sqrt(1.2)
+    stick = lambda t: (StickInput(trolley=1.0 * (t >= 1.0), microspeed=True) if t < 1.0 + 1.05 * T  # noqa: E731
+                       else StickInput(microspeed=True), True)
+    dur = 1.0 + 1.05 * T + 2 * T + 3 * T
+    out = {}
+    for label, law, retune in (("unshaped", "feedforward", None), ("told", "lqr", None),
+                               ("identified", "lqr", (1.0 + 0.9 * T, rope))):
+        shaper = "none" if label == "unshaped" else "zvd"
+        c, tr, _ = session(name, stick, dur, shaper=shaper, law=law, pass_rope=False, plant_rope=rope,
+                           retune_at=retune)
+        rel, after = _after_stop(c, tr)
+        window = after & (tr["t"] <= rel["t_stop"] + 3 * T)
+        out[label] = np.abs(tr["sway"][window]).max()
+        if retune:
+            assert c.lqg["trolley"].d.rope_length == pytest.approx(rope, rel=0.02)
+            assert c._manual is None or c._manual.rope == pytest.approx(crane.rope.length)  # shaper unchanged
+    print({k: round(math.degrees(v), 5) for k, v in out.items()})
+    assert out["identified"] < 0.5 * out["told"]
+    assert out["identified"] <= 0.1 * out["unshaped"]
+
+
+def test_lqg_retune_replays_the_nominal_on_the_new_rope():
+    """LqgAxis.retune mid-motion: the nominal is the one a design on the new rope would have had from the last
+    rest (to rounding), and the filter's belief (nominal + deviation) is unchanged."""
+    from crane_controller.lqg import LqgAxis
+
+    crane = load("hoang_lab")
+    u = 0.5 * np.sin(np.linspace(0.0, 6.0, 120)) ** 2  # m/s², a force drive's nominal acceleration
+    told, true = (LqgAxis(crane, "trolley", "force", 0.02, rope_length=r) for r in (1.2, 1.44))
+    for L in (told, true):
+        L.reset(1.0)
+        for k, a in enumerate(u):
+            L.advance(float(a), 0.0)
+            if k == 60 and L is told:
+                L.z_dev[2] = 0.01  # a deviation the retune must not lose
+                total = told.z_nom + told.z_dev
+                assert told.retune(1.44)
+                assert np.allclose(told.z_nom + told.z_dev, total, atol=1e-12)
+                assert np.allclose(told.z_nom, _replayed(crane, u[:61]), atol=1e-12)
+    assert told.d.rope_length == true.d.rope_length
+    assert np.allclose(told.z_nom, true.z_nom, atol=1e-12)
+
+
+def _replayed(crane, u):
+    from crane_controller.lqg import LqgAxis
+
+    L = LqgAxis(crane, "trolley", "force", 0.02, rope_length=1.44)
+    L.reset(1.0)
+    for a in u:
+        L.advance(float(a), 0.0)
+    return L.z_nom

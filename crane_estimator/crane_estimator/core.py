@@ -117,6 +117,12 @@ class Estimator:
         self._cov_cache: dict[tuple, float] = {}
 
     # ---- inputs ------------------------------------------------------------------------------------------
+    def set_rope(self, length: float) -> None:
+        """The pendulum model's rope (m) from an identification (:mod:`crane_estimator.rope_id`) on a crane whose
+        rope no hoist joint measures; a hoist joint's reading replaces it as before."""
+        if self.pend is not None and math.isfinite(length) and length > 0.05:
+            self.pend.rope_length = float(length)
+
     def joints(self, stamp: float, names, positions) -> None:
         """A joint reading (stamp s, names, positions m). Readings are applied in stamp order up to the
         measurement time of the IMU sample being processed, so the result does not depend on whether a
