@@ -31,8 +31,11 @@ PLAY_PARAMS = ParamTable("player", "republish a recorded bag with its timing (or
     Param("rate", 1.0, "playback speed factor (2 = twice as fast)", min=0.0, min_inclusive=False),
     Param("topics", "", "comma-separated topics to play ('' = all)"),
     Param("remap", "", "comma-separated FROM:=TO topic renames, e.g. /crane/sway:=/replay/sway"),
+    Param("order", "log", "log: as recorded (receive time; under load one topic may lead another); stamp: by "
+                          "header stamp, the order the plant produced them in, timed by the stamps (a lockstep "
+                          "bag plays in sim time)", choices=("log", "stamp")),
     Param("loop", False, "start over at the end"),
-    Param("clock", False, "publish /clock from the bag's log time"),
+    Param("clock", False, "publish /clock from the play time (log time, or the stamps with order stamp)"),
     Param("clock_rate", 100.0, "/clock publications per played second", unit="Hz", min=0.0, min_inclusive=False),
     Param("start_delay_s", 0.5, "wait this long after start-up (discovery) before the first message", unit="s",
           min=0.0),

@@ -5,7 +5,8 @@ selection and renames, optionally looping and publishing ``/clock``.
 
 Messages go out as recorded (the serialized CDR bytes, no re-encoding), each topic with the durability its
 recording offered (latched topics stay latched). Replaying ``hook/imu`` and ``joint_states`` into a fresh
-``estimator_node`` re-estimates a run offline.
+``estimator_node`` re-estimates a run offline; ``order:=stamp`` plays by header stamp instead of receive time, so
+the re-estimate does not depend on how loaded the recorder was (crane_bringup.play_order).
 """
 from __future__ import annotations
 
@@ -20,8 +21,9 @@ from rosgraph_msgs.msg import Clock
 
 from crane_description.ros_params import declare_parameters, run_node
 
-from . import bagio
+from . import bagio, msgdefs
 from .msgconv import get_interface
+from .play_order import play_order
 from .params import PLAY_PARAMS
 
 
@@ -62,8 +64,15 @@ class PlayerNode(Node):
         missing = wanted - {m.topic for m in msgs}
         if missing:
             raise ValueError(f"topics: not in the bag: {', '.join(sorted(missing))}")
-        msgs.sort(key=lambda m: m.log_time_ns)  # file order is per chunk; play in recorded order
-        self.msgs = msgs
+        msgs.sort(key=lambda m: m.log_time_ns)  # file order is per chunk; log time = the recorded order
+        try:
+            if p["order"] == "stamp":
+                for m in msgs:  # a bag written without its definitions: the type store's
+                    m.schema = m.schema or msgdefs.msgdef(m.msgtype)
+            idx, self.keys = play_order(msgs, p["order"])
+        except (ValueError, KeyError) as exc:  # an unknown type; a stamped message too short for its stamp
+            raise ValueError(f"bag: order stamp: {exc}") from None
+        self.msgs = msgs = [msgs[i] for i in idx]
         latched = _latched(p["bag"])
         self.pubs = {}
         for m in msgs:
@@ -76,14 +85,14 @@ class PlayerNode(Node):
             self.pubs[m.topic] = self.create_publisher(get_interface(m.msgtype), self.remap.get(m.topic, m.topic), qos)
         self.clock_pub = self.create_publisher(Clock, "/clock", 10) if p["clock"] else None
         self.index = 0
-        self.t0_bag = msgs[0].log_time_ns
+        self.t0_bag = self.keys[0]
         self.t0_wall: float | None = None
         self.created = time.monotonic()
         self.last_clock = 0.0
         self.played = 0
         self.create_timer(0.001, self._tick)
         self.get_logger().info(f"playing {len(msgs)} messages on {len(self.pubs)} topics from {p['bag']} "
-                               f"at rate {p['rate']}")
+                               f"at rate {p['rate']}, in {p['order']} order")
 
     def _ready(self) -> bool:
         if time.monotonic() - self.created < self.p["start_delay_s"]:
@@ -99,13 +108,13 @@ class PlayerNode(Node):
                 return
             self.t0_wall = time.monotonic()
         elapsed_bag_ns = (time.monotonic() - self.t0_wall) * self.p["rate"] * 1e9
-        while self.index < len(self.msgs) and self.msgs[self.index].log_time_ns - self.t0_bag <= elapsed_bag_ns:
+        while self.index < len(self.msgs) and self.keys[self.index] - self.t0_bag <= elapsed_bag_ns:
             m = self.msgs[self.index]
             self.pubs[m.topic].publish(m.data)
             self.index += 1
             self.played += 1
         if self.clock_pub is not None and time.monotonic() - self.last_clock >= 1.0 / (self.p["clock_rate"] * self.p["rate"]):
-            ns = self.t0_bag + int(min(elapsed_bag_ns, self.msgs[-1].log_time_ns - self.t0_bag))
+            ns = self.t0_bag + int(min(elapsed_bag_ns, self.keys[-1] - self.t0_bag))
             c = Clock()
             c.clock.sec, c.clock.nanosec = ns // 1_000_000_000, ns % 1_000_000_000
             self.clock_pub.publish(c)

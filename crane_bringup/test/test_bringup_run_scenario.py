@@ -139,20 +139,16 @@ def test_replaying_imu_and_joints_into_a_fresh_estimator_reproduces_the_estimate
     (tmp / "accept.yaml").write_text(SCENARIO)
     spec = next(r for r in load_scenario(tmp / "accept.yaml").runs if r.name == "zvd")
     replay = ros.collect(SwayEstimate, "/crane/sway", 1000)
-    # the player keeps the recorder's receive timing (log time; at 4x the replay differed once): a loaded
-    # recorder received a step's IMU samples up to a few hundred ms after its joint_states, and a starved player
-    # or estimator can delay them further; the replayed estimator waits for them (step_wait_s 30 s, not the
-    # default 1 s: a step answered without its samples is the likely cause of a replay that differed from
-    # t = 14.54 s on, once, in CI)
-    # hold_limit_s likewise (sample time, not the default 0.5 s): the recorder's per-topic readers drift apart
-    # under load, so in log-time order the IMU once led joint_states by 5.2 s of sample time (clean-clone CI,
-    # the live estimator's diagnostics in the same bag: released_without_joints 0, steps_without_samples 0),
-    # and a replay that released those samples without their joints differed from t = 4.88 s on
-    est = harness.start("crane_estimator", "estimator_node", params={**estimator_params(spec), "step_wait_s": 30.0,
-                                                                     "hold_limit_s": 30.0})
+    # the player plays by header stamp (order stamp), the order the plant produced the messages in: in
+    # receive-time order (order log, as recorded) a loaded recorder's per-topic readers drift apart — the IMU
+    # once led joint_states by 5.2 s of sample time (clean-clone CI; the live estimator's diagnostics in the same
+    # bag: released_without_joints 0, steps_without_samples 0) — and a replay of that stream released samples
+    # without their joints and differed from t = 4.88 s on. step_wait_s 30 s (not the default 1 s): a starved
+    # player must not make the replayed estimator answer a step without its samples
+    est = harness.start("crane_estimator", "estimator_node", params={**estimator_params(spec), "step_wait_s": 30.0})
     ros.spin_until(lambda: ros.node.count_publishers("/crane/sway") > 0, 60, "the estimator")
     player = harness.start("crane_bringup", "play", params={
-        "bag": str(bag), "topics": "/crane/hook/imu,/crane/joint_states", "rate": 1.0,
+        "bag": str(bag), "topics": "/crane/hook/imu,/crane/joint_states", "order": "stamp", "rate": 2.0,
         "wait_for_subscribers": 1, "wait_timeout_s": 30.0})
     ros.spin_until(lambda: not player.alive(), 120, "the player to finish")
     assert player.popen.returncode == 0, player.tail()
