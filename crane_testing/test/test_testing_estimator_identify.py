@@ -66,11 +66,19 @@ def test_double_pendulum_both_modes(tmp_path):
     assert out["recommendation"]["design_modes"] == pytest.approx(got)
 
 
-def test_identify_text_and_bad_input(tmp_path):
+def test_identify_text_and_bad_input(tmp_path, capsys):
+    from crane_estimator import identify_cli
+
     bag = _bag(tmp_path, "hoang_lab", False, duration=12.0)
-    r = _identify(bag)
+    r = _identify(bag)  # the executable itself, once
     assert r.returncode == 0 and "mode 1:" in r.stdout and "recommendation:" in r.stdout
-    for args, text in (([tmp_path / "missing"], "no such bag"), ([tmp_path], "not a readable rosbag2"),
-                       ([bag, "--tolerance", "2"], "--tolerance")):
-        r = _identify(*args)
-        assert r.returncode == 2 and text in r.stderr and "Traceback" not in r.stderr
+    r = _identify(tmp_path / "missing")
+    assert r.returncode == 2 and "no such bag" in r.stderr and "Traceback" not in r.stderr
+    # the other refusals in this process (the same main(); a subprocess each cost ~2 s of start-up)
+    for args, text in (([tmp_path], "not a readable rosbag2"), ([bag, "--tolerance", "2"], "--tolerance")):
+        try:
+            code = identify_cli.main([str(a) for a in args])
+        except SystemExit as exc:  # argparse's own refusals
+            code = exc.code
+        err = capsys.readouterr().err
+        assert code == 2 and text in err and "Traceback" not in err, (args, code, err)
