@@ -10,6 +10,9 @@ from . import linear_models, supervisor
 from .reference import hold
 from .types import SWAY_OF, VELOCITY, AxisMeas, AxisRef, StopCause, Sway
 
+#: rad: retune_rope mid-motion in MANUAL only while the moving shaper's error on the identified rope is below
+#: this (about twice the lqr + EKF loop's standstill floor, 0.0096–0.0111° on the seed cranes)
+MIDMOVE_RETUNE_SWING = math.radians(0.02)
 IDLE, TRACKING, STOPPING, FAULT, MANUAL = 0, 1, 2, 3, 4  # crane_msgs/ControllerStatus STATE_* (as controller.py)
 STATE_NAMES = {IDLE: "idle", TRACKING: "tracking", STOPPING: "stopping", FAULT: "fault", MANUAL: "manual"}
 
@@ -76,13 +79,24 @@ class DiscreteLawStep:
         (the estimator's, :mod:`crane_estimator.rope_id`), mid-motion with the nominal replayed
         (:meth:`crane_controller.lqg.LqgAxis.retune`); a change within the gain schedule's step
         (``LqgAxis.reschedule``, 2 %) is ignored. A shaper keeps the rope it started with (a shaper switched
-        inside its window throws the load: operator mode's shaper takes the rope once the axes are at rest,
-        :meth:`crane_controller.manual.ManualReference.set_rope_scale`). True when the design changed."""
+        inside its window throws the load: operator mode's shaper takes the rope at the next press from rest,
+        :meth:`crane_controller.manual.ManualReference.set_rope_scale`). In MANUAL mid-motion the redesign waits
+        for the rest when the moving shaper's error on the identified rope (``ManualReference.followed_error``)
+        is above ``MIDMOVE_RETUNE_SWING``: the lqr on the true rope follows that swing as its nominal instead of
+        damping it (hoang_lab, the rope 20 % long, full-speed first releases: 0.13 → 0.34°), while on a
+        microspeed move its own model error costs more (0.025 → 0.005°). True when the design changed."""
         if not (math.isfinite(rope_length) and self.crane.rope.contains(rope_length)):
             return False
         self.rope_identified = float(rope_length)  # operator mode's shaper takes it between moves
         if self.cfg.law != "lqr":
             return False
+        m = getattr(self, "_manual", None)
+        if (self.state == MANUAL and m is not None and not all(m.rested.values())
+                and (self._retune_pending is not None  # deferred once: until this motion's rest
+                     or m.followed_error(self.frequency_at(rope_length)) > MIDMOVE_RETUNE_SWING)):
+            self._retune_pending = float(rope_length)  # at the rest (ManualMode._manual_step)
+            return False
+        self._retune_pending = None
         changed = False
         for L in self.lqg.values():
             if abs(rope_length / L.d.rope_length - 1.0) > L.reschedule and L.retune(rope_length):

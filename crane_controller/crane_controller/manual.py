@@ -164,6 +164,17 @@ class ManualReference:
         self.seq = self._sequence(config.shaper, rope_length)
         self._rope_scale, self._scale_pending = 1.0, None
 
+    def followed_error(self, omega: float) -> float:
+        """rad: the swing this motion's shaper (on the rope it started with) leaves on a pendulum of ``omega`` —
+        its residual V(ω) × the swing of a speed step, v ω/g, at the larger of the unshaped speed and the stick's
+        request (what an lqr designed at ``omega`` would follow instead of damping, until the rest)."""
+        v = 0.0
+        for a, s in self.ax.items():
+            defl = 0.0 if self.stick is None else self.stick.deflection(a)
+            v = max(v, abs(s.u), abs(s.vs), abs(self._speed(a, defl, self.limits[a].max_velocity)))
+        res = float(np.max(shapers.residual_vibration(self.seq, [omega])))
+        return res * v * omega / self.crane.gravity
+
     def set_rope_scale(self, scale: float) -> None:
         """An identified rope as a factor on the one given to :meth:`step` (a crane whose rope no joint measures).
         It takes effect at the next press of the stick from rest (every axis at rest): a shaper whose delays change

@@ -20,6 +20,7 @@ class ManualMode:
     _hoist_cmd = 0.0  #: m/s, the hoist speed last commanded (MANUAL on a velocity-driven hoist)
     _manual_resting: set = frozenset()
     rope_identified: float | None = None  #: m, an identified rope (:meth:`DiscreteLawStep.retune_rope`)
+    _retune_pending: float | None = None  #: m, an identified rope whose lqr redesign waits for the rest
 
     def enter_manual(self, t: float, config: ManualConfig | None = None) -> str:
         """Enter MANUAL: "" when entered (or already in it), else the refusal reason."""
@@ -104,6 +105,9 @@ class ManualMode:
         m = self._manual
         if self.rope_identified is not None:
             m.set_rope_scale(self.rope_identified / self.rope_length)
+        if self._retune_pending is not None and all(m.rested.values()):
+            rope, self._retune_pending = self._retune_pending, None
+            self.retune_rope(rope)  # deferred mid-motion (DiscreteLawStep.retune_rope)
         refs, nxt = m.step(t, self.rope_now)
         came_to_rest, self._manual_resting = self._manual_resting, set(m.just_rested)
         for a, L in self.lqg.items():

@@ -375,3 +375,23 @@ def _replayed(crane, u):
     for a in u:
         L.advance(float(a), 0.0)
     return L.z_nom
+
+
+@pytest.mark.parametrize("microspeed,retuned", [(True, True), (False, False)])
+def test_lqr_retune_mid_move_waits_for_the_rest_when_the_shaper_error_would_be_followed(microspeed, retuned):
+    """hoang_lab, the rope 20 % long, the identified rope given 0.9 period into a press: the ZVD on the told
+    rope leaves V = 1.9 % of a speed step's swing on the true one — 0.014° at microspeed (0.05 m/s), below
+    MIDMOVE_RETUNE_SWING (0.02°): redesigned mid-move; 0.14° at full speed: the design waits for the rest
+    (the lqr on the true rope would follow that swing instead of damping it)."""
+    from crane_controller.discrete_step import MIDMOVE_RETUNE_SWING
+
+    crane = load("hoang_lab")
+    rope = 1.2 * crane.rope.length
+    T = _period("hoang_lab") * math.sqrt(1.2)
+    stick = lambda t: (StickInput(trolley=1.0 * (t >= 1.0), microspeed=microspeed), True)  # noqa: E731
+    c, _, _ = session("hoang_lab", stick, 1.0 + 1.2 * T, law="lqr", pass_rope=False, plant_rope=rope,
+                      retune_at=(1.0 + 0.9 * T, rope))
+    follow = c._manual.followed_error(c.frequency_at(rope))
+    assert (follow <= MIDMOVE_RETUNE_SWING) == microspeed, math.degrees(follow)
+    assert (c.lqg["trolley"].d.rope_length == pytest.approx(rope, rel=0.02)) == retuned
+    assert (c._retune_pending is None) == retuned
