@@ -99,14 +99,29 @@ def summary(rows: list[Row]) -> str:
             + (f", {len(miss)} MISS" if miss else "") + (f" ({nd} marked not discriminating)" if nd else ""))
 
 
-def reproduce_main(rows_fn: Callable[[], list[Row]], prog: str, argv: list[str] | None = None,
-                   description: str = "") -> int:
-    """The ``reproduce`` executable: ``--json`` prints the rows as a list of objects; exit 1 on any miss."""
+def reproduce_main(rows_fn: Callable[[], list[Row]] | dict[str, Callable[[], list[Row]]], prog: str,
+                   argv: list[str] | None = None, description: str = "") -> int:
+    """The ``reproduce`` executable: ``--json`` prints the rows as a list of objects; exit 1 on any miss.
+
+    ``rows_fn`` may be a table of producers by paper (``{"hoang2014": fn, ...}``): ``--source A,B`` then
+    recomputes only those papers' rows (exit 2 naming the choices for an unknown one)."""
     parser = argparse.ArgumentParser(prog=prog, description=description or "reproduce the papers' results")
     parser.add_argument("--json", action="store_true", help="print the rows as JSON")
+    table = rows_fn if isinstance(rows_fn, dict) else None
+    if table is not None:
+        parser.add_argument("--source", default="", help=f"comma-separated papers to reproduce (default all: "
+                                                          f"{', '.join(table)})")
     args = parser.parse_args(argv)
+    if table is not None:
+        chosen = [s.strip() for s in args.source.split(",") if s.strip()] or list(table)
+        unknown = [s for s in chosen if s not in table]
+        if unknown:
+            parser.error(f"--source: unknown paper {unknown[0]!r} (choose from {', '.join(table)})")
+        producers = [table[s] for s in dict.fromkeys(chosen)]
+    else:
+        producers = [rows_fn]
     with guard_pipe():
-        rows = rows_fn()
+        rows = [r for fn in producers for r in fn()]
         if args.json:
             print(json.dumps([r.as_dict() for r in rows], indent=1))
         else:

@@ -107,9 +107,13 @@ def _alfares_rows() -> list[Row]:
     ]
 
 
+#: the rows by paper (``reproduce_controller --source imu2020,alfares`` recomputes only those)
+SOURCES = {"hoang2014": _hoang_rows, "imu2020": _imu_rows, "alfares": _alfares_rows}
+
+
 def rows() -> list[Row]:
-    return _hoang_rows() + _imu_rows() + _alfares_rows()
+    return [r for fn in SOURCES.values() for r in fn()]
 
 
 def main(argv=None) -> int:
-    return reproduce_main(rows, "crane_papers reproduce_controller", argv)
+    return reproduce_main(SOURCES, "crane_papers reproduce_controller", argv)

@@ -13,12 +13,20 @@ def _run(*args, timeout=300):
 
 
 def test_reproduce_json_rows_and_exit_code():
-    r = _run("reproduce_controller", "--json")
+    # two of the three papers ([hoang2014]'s SMC rows, 6 s of CPU, are checked in test_papers_smc)
+    r = _run("reproduce_controller", "--json", "--source", "imu2020,alfares")
     rows = json.loads(r.stdout)
     keys = {"source", "quantity", "paper", "ours", "tolerance", "unit"}
     assert rows and all(keys <= set(row) for row in rows)
-    sources = " ".join(row["source"] for row in rows)
-    assert "[hoang2014]" in sources and "[imu2020]" in sources and "[alfares]" in sources
+    sources = {row["source"].split("]")[0] + "]" for row in rows}
+    assert sources == {"[imu2020]", "[alfares]"}, sources
     assert r.returncode == (0 if all(row["ok"] for row in rows) else 1)
-    smc = [row for row in rows if row["quantity"].startswith("SMC") and "max |e|" in row["quantity"]]
-    assert len(smc) == 4 and all(row["ok"] for row in smc)
+
+
+def test_reproduce_refuses_an_unknown_source():
+    from crane_papers import reproduce_controller
+
+    assert set(reproduce_controller.SOURCES) == {"hoang2014", "imu2020", "alfares"}
+    r = _run("reproduce_controller", "--source", "hoang2014,kress")
+    assert r.returncode == 2 and "unknown paper 'kress'" in r.stderr and "Traceback" not in r.stderr
+    assert "hoang2014, imu2020, alfares" in r.stderr
