@@ -131,7 +131,7 @@ def test_random_malformed_requests_leave_the_node_alive(harness, ros, client):
     methods = ["staircase", "zv", "zvd", "trapezoid", "", "x" * 300, "ZVD", "time_optimal", "auto", "notch"]
     values = [0.0, -1.0, 1e308, -1e308, float("nan"), float("inf"), -float("inf"), 1e-300, 3.0, 1e9]
     ok = bad = 0
-    for _ in range(400):  # (1000 once; 400 cover every method x value class many times over)
+    for _ in range(1000):
         req = PlanMove.Request()
         req.method = rng.choice(methods)
         req.use_start = rng.random() < 0.8
@@ -153,13 +153,13 @@ def test_random_malformed_requests_leave_the_node_alive(harness, ros, client):
         else:
             bad += 1
             assert res.message and "internal error" not in res.message, res.message
-    assert bad > 200
+    assert bad > 500
     proc = harness.procs[0]
     assert proc.alive(), proc.tail()
     diag = ros.collect(DiagnosticArray, "/diagnostics")
     ros.spin_until(lambda: diag, 5, "planner diagnostics")
     values = {kv.key: kv.value for kv in diag[-1].status[0].values}
-    assert int(values["requests"]) >= 400 and int(values["rejected"]) >= bad
+    assert int(values["requests"]) >= 1000 and int(values["rejected"]) >= bad
     assert ros.call(client, _request()).success
 
 
