@@ -106,8 +106,8 @@ def run_session(name: str, rows, t_end: float, shaper: str, feedback: bool, rope
             if rid is not None:  # the rope from the hook IMU and the trolley encoder: EKF and lqr take it
                 v = joints["trolley"].velocity
                 for smp in imu:
-                    rope = rid.imu(smp.stamp, smp.accel, smp.gyro, v)
-                    if rope is not None:
+                    if rid.imu(smp.stamp, smp.accel, smp.gyro, v) is not None:
+                        rope = rid.for_model(crane.rope.length)
                         est.est.set_rope(rope)
                         ctl.retune_rope(rope)
             s = est(sim_, imu, joints)

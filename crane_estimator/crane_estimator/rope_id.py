@@ -94,6 +94,16 @@ class RopeIdentifier:
         self.windows = 0  #: windows fitted
         self.taken = 0  #: windows taken
 
+    def for_model(self, told: float) -> float:
+        """The rope a model should use: the identified one when it differs from the ``told`` (the description's)
+        by more than ``max_rel_std`` (the error a window may have when it is taken), else ``told`` — a rope
+        within the identification's own uncertainty is no evidence against the description (with the gust on
+        hoang_lab the windows said 1.18–1.21 m of 1.2 m; the EKF and the shaper moved to those added up to
+        0.004° to the gust's residual)."""
+        if self.rope is None or abs(self.rope / told - 1.0) <= self.cfg.max_rel_std:
+            return told
+        return self.rope
+
     def imu(self, t: float, accel, gyro, speed: float) -> float | None:
         """One hook IMU sample in the hook frame (REP-145 specific force, gyro; the trolley's x–z plane: θ' is
         −gyro y, the tangential specific force accel x — :mod:`crane_estimator.pendulum`'s convention) and the

@@ -86,6 +86,7 @@ def test_rope_20_percent_long_is_identified_before_the_microspeed_release(gust):
     assert first is not None and first < 3.0, "no window taken before the release"
     assert rid.rope == pytest.approx(TRUE_ROPE, rel=0.03), (rid.rope, rid.std, rid.windows, rid.taken)
     assert rid.std < 0.03 * TRUE_ROPE
+    assert rid.for_model(crane.rope.length) == rid.rope  # 20 % off: the models take it
 
 
 def test_no_swing_no_rope():
@@ -97,6 +98,14 @@ def test_no_swing_no_rope():
         t = k / crane.imu.rate
         rid.imu(t, (0.01 * rng.standard_normal(), 0.0, crane.gravity), (0.0, 2e-3 * rng.standard_normal(), 0.0), 0.0)
     assert rid.windows > 10 and rid.taken == 0 and rid.rope is None
+    assert rid.for_model(crane.rope.length) == crane.rope.length
+
+
+def test_a_rope_within_the_identification_error_keeps_the_description():
+    crane = load("hoang_lab")
+    rid = RopeIdentifier(RopeIdConfig.for_crane(crane))
+    rid.rope = 1.02 * crane.rope.length  # within max_rel_std (3 %) of the told rope
+    assert rid.for_model(crane.rope.length) == crane.rope.length
 
 
 def test_the_identified_rope_sets_the_ekf_model():
