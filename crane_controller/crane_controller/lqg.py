@@ -29,7 +29,6 @@ import math
 from dataclasses import dataclass, field, replace
 
 import numpy as np
-from scipy.linalg import expm, solve_discrete_are
 
 from . import linear_models, lqg_nominal
 
@@ -131,6 +130,8 @@ def _zoh(A: np.ndarray, B: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray
     n, m = A.shape[0], B.shape[1]
     M = np.zeros((n + m, n + m))
     M[:n, :n], M[:n, n:] = A, B
+    from scipy.linalg import expm  # lazy: scipy.linalg is ~0.3 s of every controller start, lqr or not
+
     E = expm(M * t)
     return E[:n, :n], E[:n, n:]
 
@@ -191,6 +192,8 @@ class LqgDesign:
 
 def _kalman_gain(Phi, C, Qw, Rv) -> np.ndarray:
     """Steady-state current-estimator gain (a priori covariance from the dual DARE)."""
+    from scipy.linalg import solve_discrete_are
+
     P = solve_discrete_are(Phi.T, C.T, Qw, Rv)
     return P @ C.T @ np.linalg.inv(C @ P @ C.T + Rv)
 
@@ -221,6 +224,8 @@ def design(crane, axis: str, rope_length: float, command: str, dt: float, latenc
     Q[2:2 + na, 2:2 + na] = Qa
     Q[2 + na:n, 2 + na:n] = Vi.T @ np.diag(mode_w / np.maximum(lam, w * w)) @ Vi
     R = np.array([[1 / u_scale**2]])
+    from scipy.linalg import solve_discrete_are
+
     P = solve_discrete_are(Phi, Gam, Q, R)
     K = np.linalg.solve(R + Gam.T @ P @ Gam, Gam.T @ P @ Phi)
     # process noise: an unknown acceleration of the load (a force on it per unit load mass) and a drive error

@@ -34,7 +34,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from crane_description import shapers
-from scipy.linalg import expm
 
 from . import linear_models
 from .manual_axis import ShapedAxis, braking_speed
@@ -212,6 +211,8 @@ class ManualReference:
             n = m.A.shape[0]
             M = np.zeros((n + 1, n + 1))
             M[:n, :n], M[:n, n] = m.A * self.dt, m.B[:, 0] * self.dt
+            from scipy.linalg import expm  # lazy (see lqg.py)
+
             E = expm(M)
             if len(self._model_cache) > 256:
                 self._model_cache.clear()
