@@ -87,6 +87,12 @@ class ControllerNode(Node):
         # by at most one step; realtime, the two topics' queues may drift apart (0.25 s allowed)
         lead_s = 2 * p["control_period"] if self.lockstep else max(2 * p["control_period"], 0.25)
         self.late = LateEstimates(lead_s)
+        # the estimator's identified rope (its identify_rope); a hoist joint measures the rope itself
+        self.use_identified_rope = p["use_identified_rope"] and self.crane.hoist is None
+        self.rope_applied = self.crane.rope.length
+        if p["use_identified_rope"] and not self.use_identified_rope:
+            self.get_logger().warning(f"use_identified_rope: '{self.crane.name}' measures its rope with the hoist "
+                                      "joint; the identified rope is not used")
         self.meas: dict[str, AxisMeas] | None = None
         self.meas_t = -math.inf
         self.meas_wall = time.monotonic()
@@ -143,7 +149,7 @@ class ControllerNode(Node):
         v = SWAY_CDR.decode(raw)
         t = v[0] + v[1] * 1e-9
         sway_x, sway_y, sway_x_rate, sway_y_rate = v[3:7]
-        external_x, external_y, _rope, _freq, valid, _status = v[23:29]
+        external_x, external_y, rope, _freq, valid, _status = v[23:29]
         ok = valid and all(math.isfinite(x) for x in (sway_x, sway_y, sway_x_rate, sway_y_rate))
         # the estimated external force per unit load mass: a non-finite one is no knowledge (0), not a bad sway
         ux, uy = (x if math.isfinite(x) else 0.0 for x in (external_x, external_y))
@@ -153,6 +159,11 @@ class ControllerNode(Node):
         self.sway = sway
         if ok:  # the watchdog's age is that of the newest valid estimate
             self.sway_t, self.sway_wall = t, time.monotonic()
+            if self.use_identified_rope and rope != self.rope_applied and math.isfinite(rope):
+                self.rope_applied = rope  # (retune_rope ignores a change within its gain schedule's step)
+                if self.core.retune_rope(rope):
+                    self.get_logger().info(f"{self.cfg.law} redesigned on the identified rope {rope:.3f} m "
+                                           f"(t = {t:.3f} s)")
         if self.lockstep:
             self.sync.on_estimate(t, sway)
             self._answer()
@@ -176,6 +187,7 @@ class ControllerNode(Node):
         self.manual.reset()
         self.sync.reset()
         self.late.restart(t)
+        self.rope_applied = self.crane.rope.length  # the new law is on the description's rope again
         self.meas, self.meas_t = None, -math.inf
         if self.sway_t > t + 1e-6:  # an estimate of the new timeline may have come before its state: kept
             self.sway, self.sway_t = None, -math.inf

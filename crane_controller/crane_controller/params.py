@@ -37,6 +37,9 @@ PARAMS = ParamTable("controller_node", "anti-sway controller: control laws, supe
     Param("sync_sway", True, "lockstep: answer each state once the estimator's estimate of that step is in (of the "
           "previous step for feedforward; docs/architecture.md 'Time'); false only for a stack without an "
           "estimator"),
+    Param("use_identified_rope", False, "redesign the lqr (and operator mode's shaper, at the next press from rest) "
+          "on the rope the estimator identified (its identify_rope: the estimate's rope_length) on a crane whose "
+          "rope no hoist joint measures; never with the estimator's adaptive"),
     Param("follow_reference", False, "track a plan published on reference (off: planning never moves the crane; "
           "moves go through execute_move)"),
     Param("diagnostics_period_s", 1.0, "period of the /diagnostics status", unit="s", min=0.0,

@@ -32,6 +32,7 @@ from crane_msgs.msg import SwayEstimate
 
 from .core import Estimate, Estimator, config_for_crane
 from .params import PARAMS
+from .rope_id import RopeFeed, identifiable
 from .sync import StepSync
 
 #: readers: reliable, transient-local and deep (10 s of a 200 Hz IMU, 20 s of 50 Hz joint readings), so a node
@@ -87,6 +88,13 @@ class EstimatorNode(Node):
                       tracker=replace(cfg.tracker, encoder_resolution=p["encoder_resolution"]))
         self.cfg = cfg
         self.est = Estimator(cfg)
+        self.crane = crane
+        if p["identify_rope"] and (p["adaptive"] or not identifiable(crane) or cfg.method != "pendulum"):
+            raise ValueError("identify_rope: needs method pendulum, adaptive off and a single-pendulum crane whose "
+                             f"rope no hoist joint measures ('{crane.name}': hook block "
+                             f"{'yes' if crane.hook is not None else 'no'}, hoist "
+                             f"{'yes' if crane.hoist is not None else 'no'})")
+        self.rope_feed = RopeFeed(crane) if p["identify_rope"] else None
         self.crane_name = p["crane"]
         self.per_step = p["publish"] == "step"
         self.sync = StepSync(latency, p["hold_limit_s"], p["step_wait_s"], 1.0 / crane.imu.rate,
@@ -116,7 +124,8 @@ class EstimatorNode(Node):
         self._poll_timer = wall_timer(self, min(0.125, p["step_wait_s"] / 2), self._poll)
         self.get_logger().info(f"crane '{crane.name}', method '{cfg.method}', "
                                f"{'double' if cfg.pendulum.double else 'single'} pendulum, latency {latency} s, "
-                               f"one estimate per {'joint_states step' if self.per_step else 'IMU sample'}")
+                               f"one estimate per {'joint_states step' if self.per_step else 'IMU sample'}"
+                               f"{', rope identification on' if self.rope_feed is not None else ''}")
 
     # ---- inputs ------------------------------------------------------------------------------------------
     def _on_imu_from(self, source: str, m: ImuIn) -> None:
@@ -159,6 +168,8 @@ class EstimatorNode(Node):
         counts["restarts"] += 1
         self.sync.reset()
         self.last, self.last_published = None, float("-inf")
+        if self.rope_feed is not None:
+            self.rope_feed = RopeFeed(self.crane)
 
     # ---- processing --------------------------------------------------------------------------------------
     def _apply(self, ready) -> None:
@@ -176,6 +187,11 @@ class EstimatorNode(Node):
         if e is None:
             self.get_logger().warning(f"imu sample rejected ({self._rejected_text()})", throttle_duration_sec=1.0)
             return
+        if self.rope_feed is not None:
+            rope = self.rope_feed.sample(self.est, m.stamp, m.accel, m.gyro)
+            if rope is not None:
+                self.get_logger().info(f"rope identified: {rope:.3f} m (the description says "
+                                       f"{self.rope_feed.told:.3f} m); the EKF uses it from t = {m.stamp:.3f} s")
         if not e.valid and e.status.startswith("diverged"):
             self.get_logger().warning(f"{e.status} (divergences {self.est.counts['divergences']})",
                                       throttle_duration_sec=1.0)
@@ -241,6 +257,10 @@ class EstimatorNode(Node):
                   ("divergences", c["divergences"]), ("released_without_joints", c["released_without_joints"]),
                   ("steps_without_samples", c["steps_without_samples"]), ("restarts", c["restarts"]),
                   ("stale_timeline", c["stale_timeline"])]
+        if self.rope_feed is not None:
+            rid = self.rope_feed.rid
+            values += [("identified_rope_m", "none" if rid.rope is None else f"{rid.rope:.4f}"),
+                       ("rope_windows_taken", f"{rid.taken} of {rid.windows}")]
         values += [(k, c[k]) for k in REJECT_KEYS + ("missing_covariance", "joints_non_finite", "joints_malformed")]
         self.diag_pub.publish(diagnostics(self, "crane_estimator: estimator_node", self.crane_name, level,
                                           message, values))

@@ -13,6 +13,9 @@ PARAMS = ParamTable("estimator_node", "hook sway angle and rate from hook/imu an
     Param("accel_source", "joints", "suspension-point acceleration: joints (encoder tracker) | none (zero)",
           choices=ACCEL_SOURCES),
     Param("adaptive", False, "estimate the natural frequency online (single pendulum cranes)"),
+    Param("identify_rope", False, "identify the rope length from the hook IMU and the trolley encoder "
+                                  "(crane_estimator.rope_id; single pendulum, no hoist joint) and give it to the "
+                                  "EKF when it differs from the description's by more than 3 %; not with adaptive"),
     Param("gyro_noise", 0.0, "gyro noise std per sample; 0 = from the message covariance, else the IMU class",
           unit="rad/s", min=0.0),
     Param("accel_noise", 0.0, "accelerometer noise std per sample; 0 = from the message covariance, else the "

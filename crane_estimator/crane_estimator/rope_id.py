@@ -168,3 +168,28 @@ class RopeIdentifier:
         ls = np.array([x for x, _ in self._taken])
         self.rope, self.std = float(w @ ls / w.sum()), float(1.0 / math.sqrt(w.sum()))
         return self.rope
+
+
+class RopeFeed:
+    """estimator_node's use of a :class:`RopeIdentifier` (ROS-free): each processed IMU sample, at its measurement
+    time, with the trolley speed of the estimator's own encoder tracker; a taken window puts
+    :meth:`RopeIdentifier.for_model` into the EKF. The estimate then carries that rope (``rope_length``,
+    ``natural_frequency``), which controller_node's ``use_identified_rope`` gives to its law."""
+
+    def __init__(self, crane) -> None:
+        self.told = float(crane.rope.length)
+        self.rid = RopeIdentifier(RopeIdConfig.for_crane(crane))
+        self.applied: float | None = None  #: m, the rope last put into the EKF (None: the description's)
+
+    def sample(self, est, stamp: float, accel, gyro) -> float | None:
+        """After ``est.imu`` processed the sample stamped ``stamp``: the rope newly put into ``est`` (else None)."""
+        t_meas = stamp - est.cfg.latency_s
+        speed = est.tracker.axes["trolley"].state_at(t_meas)[1]
+        if self.rid.imu(t_meas, accel, gyro, speed) is None:
+            return None
+        rope = self.rid.for_model(self.told)
+        if self.applied is not None and abs(rope - self.applied) < 1e-9 or self.applied is None and rope == self.told:
+            return None
+        est.set_rope(rope)
+        self.applied = rope
+        return rope
