@@ -40,7 +40,8 @@ def controller_params(spec: RunSpec, script: Path) -> dict:
     """The controller's parameters of a session: the run's law and the manual-mode settings."""
     m = spec.manual
     return {**stack.controller_params(spec), "operator_script": str(script), "manual_shaper": m["manual_shaper"],
-            "return_to_release": bool(m["return_to_release"]), "inching_distance": float(m["inching_distance"])}
+            "return_to_release": bool(m["return_to_release"]), "inching_distance": float(m["inching_distance"]),
+            "use_identified_rope": bool(m.get("rope_id", False))}
 
 
 def run_info(spec: RunSpec, rows: list[dict], t_end: float) -> dict:

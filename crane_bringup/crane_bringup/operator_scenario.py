@@ -14,7 +14,8 @@ A session replaces ``moves`` (the two exclude each other). Its last row must rel
 the end would drive the crane into the rail end), and it must release a travel axis at least once (a release is
 what is measured); the commanded travel (the rows' speeds, unshaped) must stay inside the rails less the
 controller's soft-limit margin. ``antisway: false`` on a run switches anti-sway off for every row that does not
-set it. ``bounds`` on a run replace the scenario's key by key; without any, the issue's goals
+set it. ``rope_id: true`` identifies the rope from the hook IMU (estimator_node ``identify_rope``) and
+redesigns the law on it (controller_node ``use_identified_rope``). ``bounds`` on a run replace the scenario's key by key; without any, the issue's goals
 (:data:`crane_bringup.operator_metrics.DEFAULT_BOUNDS`: residual ≤ 0.3°, the load at rest within ±10 mm of the
 stop point within one period) — judged for every run, failing only runs that ``expect: reach`` (the default
 for feedback laws with anti-sway on; ``report`` for the open-loop ``feedforward`` law or anti-sway off).
@@ -26,7 +27,7 @@ from dataclasses import asdict, fields
 from .operator_metrics import BOUND_KEYS, DEFAULT_BOUNDS, commanded_speed, release_rows, setup_for
 
 #: run keys of an operator session (with the scenario's common run keys)
-MANUAL_KEYS = {"manual_shaper", "antisway", "return_to_release", "inching_distance", "bounds"}
+MANUAL_KEYS = {"manual_shaper", "antisway", "return_to_release", "inching_distance", "bounds", "rope_id"}
 #: the common run keys a move run has and a session has not
 MOVE_ONLY_RUN_KEYS = {"method", "options"}
 
@@ -122,8 +123,8 @@ def manual_run(path, key: str, r: dict, scenario_bounds: dict) -> dict:
     if shaper not in names:
         raise _err(path, f"{key}.manual_shaper", f"unknown shaper {shaper!r}; known: {', '.join(names)}")
     manual = {"manual_shaper": shaper}
-    for k in ("antisway", "return_to_release"):
-        v = r.get(k, k == "antisway")
+    for k in ("antisway", "return_to_release", "rope_id"):  # rope_id: estimator identify_rope + controller
+        v = r.get(k, k == "antisway")                        # use_identified_rope
         if not isinstance(v, bool):
             raise _err(path, f"{key}.{k}", f"must be true or false, got {v!r}")
         manual[k] = v

@@ -88,6 +88,8 @@ def planner_params(spec: RunSpec) -> dict:
 
 def estimator_params(spec: RunSpec) -> dict:
     p = {"crane": spec.crane, "method": spec.estimator}
+    if spec.manual.get("rope_id"):  # an operator session's rope_id: the rope from the hook IMU
+        p["identify_rope"] = True
     if realtime(spec):
         p["mode"] = "realtime"  # each joint_states step answered at once with the newest estimate
         p.update(MODBUS_RUN_TIMEOUTS["estimator_node"])

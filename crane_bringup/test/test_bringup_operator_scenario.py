@@ -54,7 +54,7 @@ def test_run_keys_bounds_and_defaults(tmp_path):
     assert unshaped.bounds["residual_sway_deg"] == 0.5 and unshaped.bounds["at_rest"] is DEFAULT_BOUNDS.at_rest
     assert lqr.bounds["overtravel_m"] == 0.7 and lqr.bounds["residual_sway_deg"] == 0.5
     assert off.manual == {"manual_shaper": "zvd", "antisway": False, "return_to_release": True,
-                          "inching_distance": 0.05}
+                          "inching_distance": 0.05, "rope_id": False}
     assert (lqr.expect, off.expect) == ("reach", "report")  # anti-sway off: reported
     # the script controller_node plays: the run's antisway where a row does not set it
     assert [r["antisway"] for r in script_rows(off.operator, off.manual)] == [False, False]
@@ -77,6 +77,7 @@ def test_run_keys_bounds_and_defaults(tmp_path):
     (("{t: 6.0, trolley: 0.0}", "{t: 14.0, trolley: 0.0}"), "operator[1]", "outside the rails"),
     (("manual_shaper: none,", "manual_shaper: zdv,"), "runs[0].manual_shaper", "unknown shaper 'zdv'"),
     (("antisway: false", "antisway: 0"), "runs[2].antisway", "true or false"),
+    (("antisway: false", "antisway: false, rope_id: yes please"), "runs[2].rope_id", "true or false"),
     (("inching_distance: 0.05", "inching_distance: -0.05"), "runs[2].inching_distance", ">= 0"),
     (("{manual_shaper: none,", "{method: zvd, manual_shaper: none,"), "runs[0].method", "not planned"),
     (("return_to_release: true", "return_to_releas: true"), "runs[2].return_to_releas",

@@ -160,10 +160,13 @@ class ControllerNode(Node):
         if ok:  # the watchdog's age is that of the newest valid estimate
             self.sway_t, self.sway_wall = t, time.monotonic()
             if self.use_identified_rope and rope != self.rope_applied and math.isfinite(rope):
-                self.rope_applied = rope  # (retune_rope ignores a change within its gain schedule's step)
-                if self.core.retune_rope(rope):
-                    self.get_logger().info(f"{self.cfg.law} redesigned on the identified rope {rope:.3f} m "
-                                           f"(t = {t:.3f} s)")
+                # (retune_rope ignores a change within its gain schedule's step; mid-motion in MANUAL it may
+                # wait for the rest)
+                now = self.core.retune_rope(rope)
+                if abs(rope / self.rope_applied - 1.0) > 0.01:  # logged when it moved by more than 1 %
+                    self.get_logger().info(f"identified rope {rope:.3f} m at t = {t:.3f} s: {self.cfg.law} "
+                                           f"{'redesigned on it' if now else 'takes it at the next rest (or not: within its schedule step)'}")
+                self.rope_applied = rope
         if self.lockstep:
             self.sync.on_estimate(t, sway)
             self._answer()

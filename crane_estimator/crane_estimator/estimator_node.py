@@ -188,8 +188,9 @@ class EstimatorNode(Node):
             self.get_logger().warning(f"imu sample rejected ({self._rejected_text()})", throttle_duration_sec=1.0)
             return
         if self.rope_feed is not None:
+            logged = self.rope_feed.applied or self.rope_feed.told
             rope = self.rope_feed.sample(self.est, m.stamp, m.accel, m.gyro)
-            if rope is not None:
+            if rope is not None and abs(rope / logged - 1.0) > 0.01:  # each window refines it: log 1 % moves
                 self.get_logger().info(f"rope identified: {rope:.3f} m (the description says "
                                        f"{self.rope_feed.told:.3f} m); the EKF uses it from t = {m.stamp:.3f} s")
         if not e.valid and e.status.startswith("diverged"):
