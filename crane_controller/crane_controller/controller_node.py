@@ -164,8 +164,8 @@ class ControllerNode(Node):
                 # wait for the rest)
                 now = self.core.retune_rope(rope)
                 if abs(rope / self.rope_applied - 1.0) > 0.01:  # logged when it moved by more than 1 %
-                    self.get_logger().info(f"identified rope {rope:.3f} m at t = {t:.3f} s: {self.cfg.law} "
-                                           f"{'redesigned on it' if now else 'takes it at the next rest (or not: within its schedule step)'}")
+                    what = "redesigned on it" if now else "takes it at the next rest (or not: within its schedule step)"
+                    self.get_logger().info(f"identified rope {rope:.3f} m at t = {t:.3f} s: {self.cfg.law} {what}")
                 self.rope_applied = rope
         if self.lockstep:
             self.sync.on_estimate(t, sway)

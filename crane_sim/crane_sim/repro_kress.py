@@ -49,6 +49,8 @@ TABLE2: tuple[tuple[str, float, float, float], ...] = (
     ("1/1", 25, 25, .005), ("1/1", 50, 50, .010), ("1/1", 100, 100, .020), ("1/1", 150, 150, .030),
     ("1/1", 200, 200, .040), ("1/1", 300, 300, .060), ("1/1", 400, 400, .080))
 LENGTH_FACTORS = (0.5, 0.8, 0.9, 1.1, 1.2, 1.5, 2.0, 3.5)
+STEP_ANGLE = 0.1  #: rad, θ_ss of Table 2 and of the steady-state row (the printed ≈ 0.1 rad)
+SMALL_STEP_ANGLE = 0.01  #: rad, θ_ss of the normalized studies (Figs. 2-3, the linear model's regime)
 
 
 def notch_filter(wn: float, zeta: float, dt: float) -> tuple[np.ndarray, np.ndarray]:
@@ -59,7 +61,7 @@ def notch_filter(wn: float, zeta: float, dt: float) -> tuple[np.ndarray, np.ndar
 
 def simulate(coulomb: Sequence[float] | float = 0.0, stiction: Sequence[float] | float = 0.0, *,
              length_factor: Sequence[float] | float = 1.0, speed_steps: Sequence[int] | int = 0,
-             quantizer_mode: str = "round", step_angle: Sequence[float] | float = 0.1,
+             quantizer_mode: str = "round", step_angle: Sequence[float] | float = STEP_ANGLE,
              prefilter: Sequence[bool] | bool = True, t_end: float = 45.0, dt: float = 1e-2,
              crane: str = CRANE) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Batched [kress] run (broadcast over coulomb, stiction, length_factor, speed_steps, step_angle,
@@ -123,13 +125,18 @@ def _table2_dicts(residual: np.ndarray) -> list[dict]:
             for r, x in zip(TABLE2, residual)]
 
 
-def normalized_residual(window: tuple[float, float] = (25.0, 45.0), step_angle: float = 0.01,
+def normalized_residual(window: tuple[float, float] = (25.0, 45.0), step_angle: float = SMALL_STEP_ANGLE,
                         **kwargs) -> np.ndarray:
     """Half peak-to-peak sway over ``window`` divided by θ_ss ([kress] Figs. 2–3 normalization). [kress] runs these
     studies on its linear normalized model (eq. 19), so the default step is small (θ_ss = 0.01 rad): at 0.1 rad
     the pendulum's amplitude-dependent frequency detunes the notch by ~0.3 % (normalized residual 0.006)."""
     t, sway, theta_ss = simulate(t_end=window[1], step_angle=step_angle, **kwargs)
-    return peak_to_peak(t, sway, window) / 2.0 / theta_ss
+    return _normalized(peak_to_peak(t, sway, window), theta_ss)
+
+
+def _normalized(p2p: np.ndarray, theta_ss: np.ndarray) -> np.ndarray:
+    """Half peak-to-peak over θ_ss."""
+    return p2p / 2.0 / theta_ss
 
 
 def steady_state_angle(window: tuple[float, float] = (25.0, 45.0)) -> float:
@@ -153,7 +160,7 @@ def reproduce_rows(window: tuple[float, float] = (25.0, 45.0)) -> list[Row]:
     co = np.concatenate([[r[2] for r in TABLE2], np.zeros(nl + 1)])
     st = np.concatenate([[r[1] for r in TABLE2], np.zeros(nl + 1)])
     lf = np.concatenate([np.ones(n2), lfs, [1.0]])
-    step = np.concatenate([np.full(n2, 0.1), np.full(nl, 0.01), [0.1]])
+    step = np.concatenate([np.full(n2, STEP_ANGLE), np.full(nl, SMALL_STEP_ANGLE), [STEP_ANGLE]])
     t, sway, theta_ss = simulate(co, st, length_factor=lf, step_angle=step, t_end=window[1])
     p2p = peak_to_peak(t, sway, window)
     rows = []
@@ -165,7 +172,7 @@ def reproduce_rows(window: tuple[float, float] = (25.0, 45.0)) -> list[Row]:
                         why="paper prints 1-2 significant digits and not its friction law (ours: Karnopp "
                             "stick-slip); 15 % (at least 0.002 rad) still separates rows whose Coulomb force "
                             "differs by 25 N"))
-    normalized = p2p[n2:n2 + nl] / 2.0 / theta_ss[n2:n2 + nl]
+    normalized = _normalized(p2p[n2:n2 + nl], theta_ss[n2:n2 + nl])
     for x_lf, x in zip(lfs, normalized):
         ref = float(length_factor_residual(x_lf, ZETA))
         rows.append(Row(source="[kress] Fig. 3", quantity=f"normalized residual at length factor {x_lf:g}",
