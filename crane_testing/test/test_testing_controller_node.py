@@ -176,7 +176,13 @@ def test_a_published_plan_does_not_move_the_crane(ros, stack):
     from crane_msgs.srv import PlanMove
 
     _, status, truth = stack
-    ros.spin_until(lambda: status[-1].state == ControllerStatus.STATE_IDLE, 30, "idle")
+
+    def at_rest() -> bool:  # IDLE damps the sway a previous test left by moving the trolley: wait until it is done
+        s = truth[-1]
+        return (status[-1].state == ControllerStatus.STATE_IDLE and abs(s.trolley_velocity) < 5e-4
+                and abs(s.sway_x) < 1e-3 and abs(s.sway_x_rate) < 3e-3)
+
+    ros.spin_until(at_rest, 60, "idle and at rest")
     x0 = truth[-1].trolley
     plan = ros.wait_for_service(PlanMove, "/crane/plan_move", timeout_s=20)
     req = PlanMove.Request(method="zvd", goal_trolley=x0 + 1.0, use_start=True, start_trolley=x0, publish=True)
