@@ -3,7 +3,10 @@
 (``operator_script``), the recorder — unshaped vs ZVD-shaped stick steps on hoang_lab. The per-release metrics in
 the run results are the ones operator_metrics computes from the bag's ground truth; the bag holds the Joy the
 controller played, stamped in sim time; the ZVD release leaves < 10 % of the unshaped release's residual sway
-and ends where the unshaped ramp stops (a shaper's impulses sum to 1)."""
+and ends where the unshaped ramp stops (a shaper's impulses sum to 1). A third session runs the lqr with sway
+feedback on a rope 20 % longer than the description says, with ``rope_id`` (estimator_node ``identify_rope`` and
+controller_node ``use_identified_rope``): the estimates carry the rope identified from the hook IMU, and the
+release meets the issue's bounds by the truth."""
 import math
 
 import numpy as np
@@ -28,13 +31,15 @@ operator:
 runs:
   - {manual_shaper: none, label: unshaped}
   - {manual_shaper: zvd}
+  - {manual_shaper: zvd, controller: lqr, rope_length_factors: [1.2], rope_id: true, label: rope_id}
 """
+ROPE_ID = "rope_id-rope1.2x"
 V, A, T = 0.5, 1.0, pendulum_period(1.2)  # hoang_lab: rated speed, max acceleration, period
 
 
 @pytest.fixture(scope="module")
 def session(harness, tmp_path_factory):
-    """Both runs through run_scenario's run_all, two stacks at a time (the module's domain and a second one)."""
+    """The runs through run_scenario's run_all, two stacks at a time (the module's domain and a second one)."""
     from crane_bringup.run_scenario import run_all
     from crane_bringup.scenario import load_scenario
 
@@ -52,7 +57,7 @@ def session(harness, tmp_path_factory):
 
 def test_every_session_plays_to_its_end(session):
     _, runs = session
-    assert set(runs) == {"unshaped", "zvd"}
+    assert set(runs) == {"unshaped", "zvd", ROPE_ID}
     for name, r in runs.items():
         assert r["action"]["status"] == "completed", (name, r["message"], r.get("log_tail"))
         assert r["outcome"] in ("reached", "missed") and r["ok"], r["verdict"]  # open loop: reported
@@ -98,3 +103,20 @@ def test_zvd_release_cuts_the_residual_tenfold_and_stops_where_the_unshaped_stic
     assert zvd["x_release"] + zvd["final_from_release"] == pytest.approx(un["ramp_stop"], abs=0.01)
     assert zvd["overtravel"] > 0.3
     assert zvd["lag_s"] > un["lag_s"] + 0.5 * T
+
+
+def test_rope_id_feeds_the_identified_rope_and_the_release_meets_the_bounds(session):
+    """The rope the estimates carry, against the truth's 1.44 m (the description says 1.2 m), and the release by
+    the bag's ground truth: residual ≤ 0.3° and ≤ 10 % of the unshaped release's (issue 17's goals)."""
+    root, runs = session
+    bag = root / "bags" / ROPE_ID
+    est = [msgdefs.deserialize(m.data, m.msgtype) for m in bagio.iter_messages(bag, {"/crane/sway"})]
+    t = np.array([e.header.stamp.sec + e.header.stamp.nanosec * 1e-9 for e in est])
+    rope = np.array([e.rope_length for e in est])
+    true_rope = 1.2 * 1.2
+    assert np.all(rope[t < 1.0] == pytest.approx(1.2))  # at rest nothing is identified: the description's rope
+    late = rope[t >= 3.0]  # the stick moved the trolley from t = 1 s: identified within ~1 s of motion
+    assert late.size and np.all(np.abs(late - true_rope) < 0.03 * true_rope), (late.min(), late.max())
+    r, un = runs[ROPE_ID]["truth"]["releases"][0], runs["unshaped"]["truth"]["releases"][0]
+    assert r["residual_sway"] <= 0.3 and r["residual_sway"] < 0.1 * un["residual_sway"], (r, un["residual_sway"])
+    assert r["at_rest"] is True

@@ -45,6 +45,7 @@ def test_operator_hoang_is_the_issue_example():
                                                    "zvd+lqr-rope1.2x": "reach", "zvd+lqr+gust": "reach"}
     assert sc.runs[5].rope_factor == 1.2 and sc.runs[6].disturbances["wind_gusts"] == [[3.0, 1.0, 0.4, 0.0, 0.0]]
     assert sc.runs[0].manual["manual_shaper"] == "none" and sc.runs[1].manual["manual_shaper"] == "zvd"
+    assert [r.manual["rope_id"] for r in sc.runs] == [False] * 4 + [True, True, False]  # the rope-error row
 
 
 def test_run_keys_bounds_and_defaults(tmp_path):
