@@ -307,11 +307,13 @@ class SimNode(Node):
             return  # shutting down (SIGINT/SIGTERM): no publishing on a finished context
         t = self.sim.t
         msgs = self.messages  # serialized here (crane_description.cdr): no Python message objects
-        self.clock_pub.publish(msgs.clock_bytes(t))
+        # the loop's inputs first, /clock last (docs/architecture.md "One lockstep step"): /clock wakes every
+        # node of the stack and the protocol reads no node clock, so it must not delay the estimator's inputs
         for sample in imu_samples:
             self.imu_pub.publish(msgs.imu_bytes(sample))
         self.joint_pub.publish(msgs.joints_bytes(t))
         self.truth_pub.publish(msgs.truth_bytes(t))
+        self.clock_pub.publish(msgs.clock_bytes(t))
         if self.publish_markers and t + 1e-9 >= self._next_marker_t:
             self.marker_pub.publish(msgs.markers(to_stamp(t)))
             self._next_marker_t = t + self.marker_period_s
