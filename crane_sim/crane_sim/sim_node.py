@@ -307,8 +307,8 @@ class SimNode(Node):
             return  # shutting down (SIGINT/SIGTERM): no publishing on a finished context
         t = self.sim.t
         msgs = self.messages  # serialized here (crane_description.cdr): no Python message objects
-        # the loop's inputs first, /clock last (docs/architecture.md "One lockstep step"): /clock wakes every
-        # node of the stack and the protocol reads no node clock, so it must not delay the estimator's inputs
+        # the loop's inputs first, /clock last (docs/architecture.md "One lockstep step": the protocol reads no
+        # node clock)
         for sample in imu_samples:
             self.imu_pub.publish(msgs.imu_bytes(sample))
         self.joint_pub.publish(msgs.joints_bytes(t))
