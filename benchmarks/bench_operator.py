@@ -40,6 +40,9 @@ PHYSICS_DT = 0.005  #: s, the sim's RK4 step (ω·h ≤ 0.033 on these cranes' m
 #: feedback sessions identify the rope (crane_estimator.rope_id) on cranes whose rope no joint measures; the EKF
 #: and the lqr design take it (--rope-id off: the description's rope throughout, the figures before it)
 ROPE_ID = True
+#: the operator shaper's delays follow the pendulum's phase while the rope changes (ManualConfig.hoist_phase;
+#: --hoist-phase off: the sequence's times at the current rope, the figures before it)
+HOIST_PHASE = True
 
 
 def session_rows(crane, rng: np.random.Generator, period: float, releases: int = 3) -> tuple[list[dict], float]:
@@ -114,7 +117,7 @@ def run_session(name: str, rows, t_end: float, shaper: str, feedback: bool, rope
             return s if est.valid else None
     antisway = shaper != "none"
     tr = closed_loop.run(sim, ctl, t_end, sway_source=source, operator=operator_of(rows, antisway),
-                         manual=ManualConfig(shaper=shaper if antisway else "zvd"))
+                         manual=ManualConfig(shaper=shaper if antisway else "zvd", hoist_phase=HOIST_PHASE))
     return ctl, tr
 
 
@@ -174,13 +177,15 @@ def main() -> None:
     ap.add_argument("--per-release", action="store_true", help="print each release's figures and missed bounds")
     ap.add_argument("--rope-id", choices=("on", "off"), default="on",
                     help="feedback: identify the rope from the hook IMU (cranes without a hoist joint)")
+    ap.add_argument("--hoist-phase", choices=("on", "off"), default="on",
+                    help="the shaper's delays in the pendulum's phase while the rope changes (hoisting cranes)")
     args = ap.parse_args()
-    global ROPE_ID
-    ROPE_ID = args.rope_id == "on"
+    global ROPE_ID, HOIST_PHASE
+    ROPE_ID, HOIST_PHASE = args.rope_id == "on", args.hoist_phase == "on"
     t_wall = time.time()
     print(f"bench_operator: {args.sessions} sessions per crane, seed {args.seed}, feedback = {FEEDBACK_LAW} + "
-          f"pendulum EKF (IMU noise on), rope identification {args.rope_id}, open loop = feedforward (truth not "
-          f"used)")
+          f"pendulum EKF (IMU noise on), rope identification {args.rope_id}, hoist phase {args.hoist_phase}, open "
+          f"loop = feedforward (truth not used)")
     hdr = (f"{'crane':24s} {'condition':9s} {'shaper':6s} {'fb':3s} {'n':>3s} {'res max°':>8s} {'res p50°':>8s} "
            f"{'vs unsh max':>11s} {'vs unsh p50':>11s} {'rest max mm':>11s} {'rest p50 mm':>11s} "
            f"{'OT/v s':>7s} {'OT max m':>8s} {'lag s':>6s} {'≤bounds':>7s} {'floor°':>7s}")

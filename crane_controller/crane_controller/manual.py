@@ -7,7 +7,8 @@ per travel axis):
 1. the stick deflection × the axis' rated speed (× ``microspeed_fraction``) is the speed request;
 2. it passes the axis' drive limits (max_velocity, max_acceleration): the unshaped ramp u, x_u;
 3. an impulse shaper at the *current* rope convolves it causally (Sorensen & Singhose, Automatica 44, 2008;
-   hoisting: Singhose et al., Control Eng. Pract. 8(10), 2000 — the shaper's delays follow the hoist joint's rope);
+   hoisting: Singhose et al., Control Eng. Pract. 8(10), 2000 — the shaper's delays follow the hoist joint's rope,
+   measured in the pendulum's phase ∫ω dt while the rope changes, :mod:`crane_controller.hoist_phase`);
    a double pendulum gets the chosen shaper at mode 1 convolved with a ZV at mode 2 (modes of
    :func:`crane_controller.linear_models.modes` at the current rope);
 4. the shaped position/velocity/acceleration and the linear sway they predict (the nominal the sway feedback acts
@@ -86,6 +87,9 @@ class ManualConfig:
     soft_approach: bool = True  #: limit the shaped speed near the rail ends / blocked zones
     approach_margin: float = 0.02  #: m, soft approach stops this far inside the soft limits
     blocked_zones: tuple[BlockedZone, ...] = field(default_factory=tuple)
+    #: the shaper's delays follow the pendulum's phase while the rope changes (:mod:`crane_controller.hoist_phase`;
+    #: False: the sequence's times at the current rope, as before it: up to 40 mm at rest hoisting while travelling)
+    hoist_phase: bool = True
 
     def check(self) -> None:
         """Raise ValueError naming the bad field."""
@@ -99,6 +103,8 @@ class ManualConfig:
             v = getattr(self, k)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and ok(v)):
                 raise ValueError(f"{k}: must be {what}, got {v!r}")
+        if not isinstance(self.hoist_phase, bool):
+            raise ValueError(f"hoist_phase: must be true or false, got {self.hoist_phase!r}")
         for i, z in enumerate(self.blocked_zones):
             for ax in ("trolley", "bridge"):
                 r = getattr(z, ax)
@@ -269,6 +275,7 @@ class ManualReference:
         self.seq = self._sequence(name, self.rope)
         nxt: dict[str, AxisRef] = {}
         Phi, Gam, ith, ird = self._discrete_model(self.rope)
+        omega = self.modes(self.rope)[0] if self.cfg.hoist_phase else None  # delays in phase (hoist_phase)
         self.just_rested = []
         for a in self.axes:
             s = self.ax[a]
@@ -276,7 +283,7 @@ class ManualReference:
             defl = 0.0 if self.stick is None else self.stick.deflection(a)
             request = self._event(t, a, s, defl, self._speed(a, defl, lim.max_velocity))
             v_before = s.vs
-            xs, vs = s.step(t + self.dt, request, self.seq, self._walls(a))
+            xs, vs = s.step(t + self.dt, request, self.seq, self._walls(a), omega)
             acc = (vs - v_before) / self.dt
             z = self.sway_state[a]
             if z is None or z.shape[0] != Phi.shape[0]:

@@ -34,6 +34,8 @@ import math
 import numpy as np
 from crane_description.shapers import ImpulseSequence
 
+from .hoist_phase import PhaseHistory
+
 
 def braking_speed(distance: float, max_acceleration: float, dt: float, speed_now: float = 0.0) -> float:
     """m/s: the largest next speed w ≥ 0 from which the rate-limited ramp (steps of a·dt, positions integrated by
@@ -62,6 +64,10 @@ class ShapedAxis:
         self.xs, self.vs = float(position), 0.0
         self.limited_steps = 0  #: steps of u limited so the unity-magnitude shaped speed stays in range
         self._window: tuple | None = None  #: (seq, samples, indices, fractions, unit step) of _admissible
+        self.phase: PhaseHistory | None = None  #: the pendulum's phase (a hoisting crane: ``omega`` given to step)
+        self.x_offset = 0.0  #: m, x_s − Σ Aᵢ x_u(t − τᵢ): the shaped position is ∫ v_s while the delays change
+        self._warp_window = 0.0  #: s, the longest phase-true delay of the last step (0: the sequence's own times)
+        self._rested = True  #: at rest after the last step (:meth:`at_rest`)
 
     @property
     def history_s(self) -> float:
@@ -88,9 +94,13 @@ class ShapedAxis:
         return (1.0 - frac) * a + frac * b
 
     def step(self, t_next: float, speed_request: float | None, seq: ImpulseSequence,
-             walls: tuple[float, float] = (-math.inf, math.inf)) -> tuple[float, float]:
+             walls: tuple[float, float] = (-math.inf, math.inf), omega: float | None = None) -> tuple[float, float]:
         """Advance one control period: ``speed_request`` (m/s; None = follow the goal, or stop) → u, x_u at
-        t_next, and the shaped (x_s, v_s) there. ``walls`` (lo, hi): the unshaped position stops inside them."""
+        t_next, and the shaped (x_s, v_s) there. ``walls`` (lo, hi): the shaped position stops inside them.
+        ``omega`` (rad/s, the sway mode ``seq`` is built at; a hoisting crane): the delays follow the pendulum's
+        phase over the window (:mod:`crane_controller.hoist_phase`) while the rope changes; then the shaped
+        position is the integral of the shaped speed (a changing delay would move Σ Aᵢ x_u(t − τᵢ) by more than
+        v_s: 0.3 m on container_gantry_45t hoisting 7 m while travelling), its offset from Σ Aᵢ x_u kept."""
         a, dt = self.a_max, self.dt
         if self.goal is not None and speed_request is None:
             e = self.goal - self.x
@@ -104,7 +114,7 @@ class ShapedAxis:
         else:
             target, snap = (speed_request or 0.0), False
         target = max(-self.v_max, min(self.v_max, target))
-        lo, hi = walls
+        lo, hi = walls[0] - self.x_offset, walls[1] - self.x_offset  # the shaped motion ends at x_u + offset
         if target > 0:
             target = min(target, braking_speed(hi - self.x, a, dt, self.u))
         elif target < 0:
@@ -123,9 +133,24 @@ class ShapedAxis:
         self.u_hist[self.k], self.x_hist[self.k] = u_new, x_new
         if u_new != 0.0 or self.goal is not None:
             self.last_moving_t = t_next
-        delays = seq.times
-        self.vs = float(seq.amplitudes @ self._sample(delays, self.u_hist))
-        self.xs = float(seq.amplitudes @ self._sample(delays, self.x_hist))
+        delays = None
+        if omega is not None:
+            if self.phase is None:
+                self.phase = PhaseHistory(len(self.u_hist), dt)
+            if self._rested:  # at rest until now: the past's phase does not matter (a rope changed at the press)
+                self.phase.forget()
+            self.phase.push(self.k, omega)
+            delays = self.phase.delays(self.k, seq.times, seq.duration)
+        vs = float(seq.amplitudes @ self._sample(seq.times if delays is None else delays, self.u_hist))
+        xs = float(seq.amplitudes @ self._sample(seq.times if delays is None else delays, self.x_hist))
+        if delays is None:
+            self._warp_window = 0.0
+            xs += self.x_offset  # exactly 0 on a crane whose rope never changed
+        else:
+            self._warp_window = float(delays[-1])
+            xs, self.x_offset = self.xs + 0.5 * (self.vs + vs) * dt, self.xs + 0.5 * (self.vs + vs) * dt - xs
+        self.xs, self.vs = xs, vs
+        self._rested = self.at_rest(t_next, seq)
         return self.xs, self.vs
 
     def _admissible(self, du: float, seq: ImpulseSequence) -> float:
@@ -163,4 +188,5 @@ class ShapedAxis:
 
     def at_rest(self, t: float, seq: ImpulseSequence) -> bool:
         """No unshaped motion pending and the shaper's whole window has seen it at rest."""
-        return self.goal is None and self.u == 0.0 and t - self.last_moving_t > seq.duration + 1.5 * self.dt
+        window = max(seq.duration, self._warp_window)
+        return self.goal is None and self.u == 0.0 and t - self.last_moving_t > window + 1.5 * self.dt
