@@ -33,13 +33,16 @@ def main() -> int:
     ap.add_argument("--cases", help=f"comma list (default all: {','.join(suite.CASES)})")
     ap.add_argument("--method", default="zvd")
     ap.add_argument("--estimator", default="pendulum", help="truth | pendulum | quaternion")
+    ap.add_argument("--rope-id", action="store_true",
+                    help="identify the rope from the hook IMU (cranes without a hook block or hoist joint)")
     ap.add_argument("--serial", action="store_true", help="run in this process (default: LocalCluster)")
     ap.add_argument("--workers", type=int, default=None, help="LocalCluster workers (default: cores)")
     ap.add_argument("--scheduler", default=None, help="tcp://HOST:PORT of an existing dask scheduler")
     ap.add_argument("--json", default="disturbance_suite.json", help="output JSON path")
     args = ap.parse_args()
     try:
-        cases, notes = suite.build(_csv(args.cranes), _csv(args.laws), _csv(args.cases), args.method, args.estimator)
+        cases, notes = suite.build(_csv(args.cranes), _csv(args.laws), _csv(args.cases), args.method, args.estimator,
+                                   rope_id=args.rope_id)
     except ValueError as exc:
         print(f"bench_disturbance_suite: {exc}", file=sys.stderr)
         return 2

@@ -84,11 +84,18 @@ class DiscreteLawStep:
         for the rest when the moving shaper's error on the identified rope (``ManualReference.followed_error``)
         is above ``MIDMOVE_RETUNE_SWING``: the lqr on the true rope follows that swing as its nominal instead of
         damping it (hoang_lab, the rope 20 % long, full-speed first releases: 0.13 → 0.34°), while on a
-        microspeed move its own model error costs more (0.025 → 0.005°). True when the design changed."""
+        microspeed move its own model error costs more (0.025 → 0.005°). In a planned move (TRACKING, STOPPING)
+        the redesign waits for the reference's end, where the nominal is put at rest (:meth:`_rebase_nominal`):
+        redesigned mid-move, the replayed nominal carries the plan's own error on the true rope and the feedback
+        follows it (hoang_lab, 2 m ZVD, rope 20 % long: 0.095° without the rope, 0.221° redesigned mid-move,
+        0.080° at the plan's end; crane_sweep/test/test_sweep_point.py). True when the design changed."""
         if not (math.isfinite(rope_length) and self.crane.rope.contains(rope_length)):
             return False
         self.rope_identified = float(rope_length)  # operator mode's shaper takes it between moves
         if self.cfg.law != "lqr":
+            return False
+        if self.state in (TRACKING, STOPPING) and self.reference is not None and not self._nominal_at_rest:
+            self._retune_pending = float(rope_length)  # at the reference's end (_rebase_nominal)
             return False
         m = getattr(self, "_manual", None)
         if (self.state == MANUAL and m is not None and not all(m.rested.values())
@@ -116,6 +123,9 @@ class DiscreteLawStep:
             for a, L in self.lqg.items():
                 L.rebase(refs[a].position if a in refs else meas[a].position, 0.0)
             self._nominal_at_rest = True
+            if self._retune_pending is not None:  # a rope identified during the planned move (retune_rope)
+                rope, self._retune_pending = self._retune_pending, None
+                self.retune_rope(rope)
 
     def _discrete_axis(self, a: str, ref: AxisRef, nxt: AxisRef, m: AxisMeas, s: Sway | None) -> tuple[float, bool]:
         """lqr / antisway_smc: feedforward of the plan over this period + δu from the deviation estimate."""

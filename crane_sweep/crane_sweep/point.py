@@ -70,10 +70,17 @@ class PointSpec:
     duration: float = 0.0  #: s, run length (0: plan + 3 periods at the actual rope + 1 s)
     settle_tolerance: float = 0.01  #: m, the load's band around the goal for settle_time
     position_tolerance: float = 0.005  #: m, the trolley's band for move_time (the goal tolerance)
+    rope_id: bool = False  #: identify the rope from the hook IMU (crane_testing.estimated.RopeIdSway: the
+    #: nodes' identify_rope + use_identified_rope); pendulum estimator, single pendulum without a hoist only
 
     def canonical(self) -> dict:
-        """The inputs as plain JSON values (tuples as lists), key order fixed."""
-        return json.loads(json.dumps(dataclasses.asdict(self), sort_keys=True))
+        """The inputs as plain JSON values (tuples as lists), key order fixed. Fields added since the first maps
+        (``LATER_FIELDS``) are left out at their defaults, so earlier points keep their ids and derived seeds."""
+        d = dataclasses.asdict(self)
+        for name, default in LATER_FIELDS.items():
+            if d[name] == default:
+                del d[name]
+        return json.loads(json.dumps(d, sort_keys=True))
 
     @property
     def point_id(self) -> str:
@@ -82,9 +89,15 @@ class PointSpec:
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
+#: PointSpec fields added after maps were recorded -> their defaults (left out of ``canonical`` at them)
+LATER_FIELDS = {"rope_id": False}
+
+
 def derived_seed(spec: PointSpec) -> int:
-    """A 31-bit seed from the point's inputs (``seed`` None), so a point's noise never depends on the batch."""
-    return int(spec.point_id[:8], 16) & 0x7FFFFFFF
+    """A 31-bit seed from the point's inputs (``seed`` None), so a point's noise never depends on the batch;
+    ``rope_id`` (what the controller does with the IMU, not the crane or its noise) is not one of them, so a point
+    with and without the identification sees the same noise."""
+    return int(dataclasses.replace(spec, rope_id=False).point_id[:8], 16) & 0x7FFFFFFF
 
 
 @dataclass
@@ -129,12 +142,13 @@ class _SwaySource:
     """The sway the controller sees: the truth or the estimator on the (biased) IMU stream, delayed by
     ``latency`` control periods."""
 
-    def __init__(self, crane, spec: PointSpec) -> None:
+    def __init__(self, crane, spec: PointSpec, controller=None) -> None:
         from crane_testing.closed_loop import truth_sway
-        from crane_testing.estimated import EstimatorSway
+        from crane_testing.estimated import EstimatorSway, RopeIdSway
 
         self.truth_sway = truth_sway
-        self.inner = None if spec.estimator == "truth" else EstimatorSway(crane, spec.estimator)
+        self.inner = (None if spec.estimator == "truth" else RopeIdSway(crane, controller, spec.estimator)
+                      if spec.rope_id else EstimatorSway(crane, spec.estimator))
         self.bias = (spec.imu_bias_accel, spec.imu_bias_gyro)
         self.history: deque = deque(maxlen=spec.estimator_latency_periods + 1)
 
@@ -167,6 +181,10 @@ def check(spec: PointSpec) -> None:
         v = getattr(spec, name)
         if isinstance(v, bool) or not isinstance(v, (int, float)) or not (math.isfinite(v) and v > 0):
             raise ValueError(f"{name}: must be a finite number > 0, got {v!r}")
+    if not isinstance(spec.rope_id, bool):
+        raise ValueError(f"rope_id: true or false, got {spec.rope_id!r}")
+    if spec.rope_id and spec.estimator != "pendulum":
+        raise ValueError(f"rope_id: needs the pendulum estimator, got estimator {spec.estimator!r}")
     if not 0.0 <= spec.imu_dropout_fraction < 1.0:
         raise ValueError(f"imu_dropout_fraction: must be in [0, 1), got {spec.imu_dropout_fraction!r}")
     if int(spec.estimator_latency_periods) != spec.estimator_latency_periods or spec.estimator_latency_periods < 0:
@@ -266,7 +284,7 @@ def _simulate(spec: PointSpec) -> PointResult:
         sim.reset({"trolley": start} if spec.start is not None else None)
     ctl = Controller(crane, ControllerConfig(law=spec.law, control_period=spec.control_period, rope_length=design))
     record = ("load_sway_x",) if crane.hook is not None else ()
-    tr = closed_loop.run(sim, ctl, duration, reference.from_plan(p, crane), sway_source=_SwaySource(crane, spec),
+    tr = closed_loop.run(sim, ctl, duration, reference.from_plan(p, crane), sway_source=_SwaySource(crane, spec, ctl),
                          record=record)
     load_sway = tr.truth.get("load_sway_x", np.zeros(0))
     return _measure(spec, seed, crane, tr, p.duration, goal, actual, period, load_sway, ctl.mode)

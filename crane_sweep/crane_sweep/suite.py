@@ -99,9 +99,11 @@ def law_applies(crane_name: str, law: str, control_period: float) -> str:
     return ""
 
 
-def build(cranes=None, laws=None, cases=None, method: str = "zvd", estimator: str = "pendulum"
-          ) -> tuple[list[SuiteCase], list[str]]:
-    """The suite's points (crane-major, then law, then case) and the notes on skipped crane × law pairs."""
+def build(cranes=None, laws=None, cases=None, method: str = "zvd", estimator: str = "pendulum",
+          rope_id: bool = False) -> tuple[list[SuiteCase], list[str]]:
+    """The suite's points (crane-major, then law, then case) and the notes on skipped crane × law pairs.
+    ``rope_id``: every point of a crane whose rope can be identified (a single pendulum without a hoist joint)
+    identifies it from the hook IMU (:attr:`PointSpec.rope_id`); the other cranes run without, with a note."""
     cranes = list(cranes or CRANES)
     laws = list(laws or available_laws())
     cases = list(cases or CASES)
@@ -112,12 +114,22 @@ def build(cranes=None, laws=None, cases=None, method: str = "zvd", estimator: st
     out, notes = [], []
     for crane in cranes:
         period, distance = CRANES[crane]
+        identify = rope_id and _identifiable(crane)
+        if rope_id and not identify:
+            notes.append(f"{crane}: rope not identified (a hook block or a hoist joint)")
         for law in laws:
             why = law_applies(crane, law, period)
             if why:
                 notes.append(f"{crane} × {law}: skipped ({why})")
                 continue
             base = PointSpec(crane=crane, distance=distance, method=method, law=law, estimator=estimator,
-                             control_period=period)
+                             control_period=period, rope_id=identify)
             out += [SuiteCase(case, case_spec(base, case)) for case in cases]
     return out, notes
+
+
+def _identifiable(crane_name: str) -> bool:
+    from crane_description import load
+    from crane_estimator.rope_id import identifiable
+
+    return identifiable(load(*crane_name.split(":", 1)))

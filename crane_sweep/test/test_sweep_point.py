@@ -92,3 +92,55 @@ def test_the_suite_has_every_case_for_every_law_and_crane_at_its_cycle():
     assert math.degrees(by[("hoang_lab", "feedforward", "swing_3deg")].initial_sway_x) == pytest.approx(3.0)
     with pytest.raises(ValueError, match="case: unknown 'windy'"):
         suite.build(cases=["windy"])
+
+
+#: lqr with sway feedback on the pendulum EKF, a 2 m ZVD move, the rope 20 % longer than described (1.44 of 1.2 m)
+ROPE_LONG = PointSpec(crane="hoang_lab", distance=2.0, method="zvd", law="lqr", estimator="pendulum",
+                      rope_length_factor=1.2, physics_dt=0.005)
+
+
+def test_rope_identified_during_a_planned_move_redesigns_the_lqr_at_the_plans_end():
+    """crane_testing.estimated.RopeIdSway (the nodes' identify_rope + use_identified_rope) in a planned move: the
+    EKF takes the identified rope at once, the lqr's redesign waits for the plan's end (DiscreteLawStep.retune_rope:
+    redesigned mid-move the nominal carries the plan's own error on the true rope and the feedback follows it —
+    measured 0.099 → 0.227° here, 0.097 → 0.370° on ornl_overhead's rope −20 %; deferred 0.080° / 0.078°), and the
+    residual by the truth is below the same move's without identification."""
+    from crane_controller.controller import Controller, ControllerConfig
+    from crane_controller.reference import from_plan
+    from crane_planner.api import plan
+    from crane_planner.request import PlanRequest
+    from crane_sim.simulator import CraneSimulator, SimConfig
+    from crane_testing import closed_loop
+    from crane_testing.estimated import RopeIdSway
+
+    with_id, without = run_point(replace(ROPE_LONG, rope_id=True)), run_point(ROPE_LONG)
+    assert with_id.ok and without.ok, (with_id.error, without.error)
+    assert with_id.residual_sway_deg < 0.9 * without.residual_sway_deg, (with_id.residual_sway_deg,
+                                                                         without.residual_sway_deg)
+    # the timeline of the lqr's design rope in the same loop
+    crane = load("hoang_lab")
+    sim = CraneSimulator(SimConfig(crane="hoang_lab", control_period=0.02, physics_dt=0.005, rope_length=1.44,
+                                   seed=1), crane)
+    p = plan(PlanRequest(method="zvd", goal={"trolley": sim.truth()["trolley"] + 2.0}, rope_length=1.2), crane)
+    ctl = Controller(crane, ControllerConfig(law="lqr", control_period=0.02))
+    source = RopeIdSway(crane, ctl)
+    design: list[tuple[float, float]] = []
+    closed_loop.run(sim, ctl, p.duration + 1.0, from_plan(p, crane), sway_source=source,
+                    on_step=lambda s, c, out: design.append((s.t, c.lqg["trolley"].d.rope_length)))
+    assert source.ropes and source.ropes[0][0] < p.duration - 1.0  # identified well before the plan's end
+    assert all(abs(r - 1.44) < 0.03 * 1.44 for _, r in source.ropes), source.ropes
+    first = design[0][1]  # the lqr's model length on the described 1.2 m rope
+    assert all(L == first for t, L in design if t < p.duration - 0.02)  # no redesign while the plan runs
+    # redesigned on the identified rope at the plan's end (the model length scales with the rope)
+    assert design[-1][1] / first == pytest.approx(source.ropes[-1][1] / 1.2, rel=0.01)
+
+
+def test_rope_id_points_keep_the_ids_of_earlier_points_and_refuse_what_cannot_identify():
+    assert "rope_id" not in HOANG.canonical() and "rope_id" in replace(HOANG, rope_id=True).canonical()
+    assert replace(HOANG, rope_id=True).point_id != HOANG.point_id
+    bad = run_points([replace(ROPE_LONG, rope_id=True, estimator="quaternion"),
+                      replace(ROPE_LONG, rope_id=True, crane="industrial_overhead_5t", distance=1.0),
+                      replace(ROPE_LONG, rope_id="yes")])
+    assert "rope_id: needs the pendulum estimator" in bad[0]["error"]
+    assert "single-pendulum crane without a hoist joint" in bad[1]["error"]
+    assert "rope_id: true or false" in bad[2]["error"]

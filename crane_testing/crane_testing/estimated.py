@@ -48,3 +48,31 @@ class EstimatorSway:
         ux, uy = (0.0, 0.0) if e.disturbance is None else e.disturbance.tolist()  # external force per unit mass
         (sx, sy), (rx, ry) = e.sway.tolist(), e.rate.tolist()
         return {"x": Sway(sx, rx, float(ux)), "y": Sway(sy, ry, float(uy))}
+
+
+class RopeIdSway(EstimatorSway):
+    """:class:`EstimatorSway` with the rope identified from the hook IMU, as the nodes run it with estimator_node
+    ``identify_rope`` and controller_node ``use_identified_rope``: each step's samples go to a
+    :class:`crane_estimator.rope_id.RopeFeed` after the filter took them (the EKF gets the identified rope), and a
+    newly applied rope goes to ``controller.retune_rope`` (the node gives it at the next estimate: one step
+    later than here at most). ``ropes`` lists (t, rope) as applied. Single-pendulum cranes without a hoist joint
+    only (:func:`crane_estimator.rope_id.identifiable`; ValueError otherwise)."""
+
+    def __init__(self, crane, controller, method: str = "pendulum") -> None:
+        from crane_estimator.rope_id import RopeFeed, identifiable
+
+        if not identifiable(crane) or method != "pendulum":
+            raise ValueError(f"rope identification: a single-pendulum crane without a hoist joint and the pendulum "
+                             f"estimator only (crane {crane.name!r}, estimator {method!r})")
+        super().__init__(crane, method)
+        self.feed, self.controller = RopeFeed(crane), controller
+        self.ropes: list[tuple[float, float]] = []
+
+    def __call__(self, sim, imu, joints) -> dict[str, Sway]:
+        out = super().__call__(sim, imu, joints)
+        for s in imu:
+            rope = self.feed.sample(self.est, s.stamp, s.accel, s.gyro)
+            if rope is not None:
+                self.ropes.append((float(sim.t), rope))
+                self.controller.retune_rope(rope)
+        return out
