@@ -103,7 +103,7 @@ def test_rope_identified_during_a_planned_move_redesigns_the_lqr_at_the_plans_en
     """crane_testing.estimated.RopeIdSway (the nodes' identify_rope + use_identified_rope) in a planned move: the
     EKF takes the identified rope at once, the lqr's redesign waits for the plan's end (DiscreteLawStep.retune_rope:
     redesigned mid-move the nominal carries the plan's own error on the true rope and the feedback follows it —
-    measured 0.099 → 0.227° here, 0.097 → 0.370° on ornl_overhead's rope −20 %; deferred 0.080° / 0.078°), and the
+    this point: 0.095° without identification, 0.221° redesigned mid-move, 0.080° at the plan's end), and the
     residual by the truth is below the same move's without identification."""
     from crane_controller.controller import Controller, ControllerConfig
     from crane_controller.reference import from_plan
