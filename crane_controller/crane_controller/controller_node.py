@@ -161,10 +161,11 @@ class ControllerNode(Node):
             self.sway_t, self.sway_wall = t, time.monotonic()
             if self.use_identified_rope and rope != self.rope_applied and math.isfinite(rope):
                 # (retune_rope ignores a change within its gain schedule's step; mid-motion in MANUAL it may
-                # wait for the rest)
+                # wait for the rest, in a planned move it waits for the plan's end)
                 now = self.core.retune_rope(rope)
                 if abs(rope / self.rope_applied - 1.0) > 0.01:  # logged when it moved by more than 1 %
-                    what = "redesigned on it" if now else "takes it at the next rest (or not: within its schedule step)"
+                    what = ("redesigned on it" if now else
+                            "takes it at the next rest or plan end (or not: within its schedule step)")
                     self.get_logger().info(f"identified rope {rope:.3f} m at t = {t:.3f} s: {self.cfg.law} {what}")
                 self.rope_applied = rope
         if self.lockstep:
