@@ -12,6 +12,7 @@
     disturbances: {wind_force: [0, 0, 0], wind_gusts: [[2.0, 1.0, 0.4, 0, 0]], wind_turbulence_std: 0}
     sensors: {imu_noise: true, imu_bias_accel: 0, imu_bias_gyro: 0, imu_dropout_fraction: 0}
     estimator_latency_periods: 0
+    rope_id: false                # identify the rope from the hook IMU (PointSpec.rope_id; pendulum estimator)
     sample: grid                  # grid (every combination) | lhs (seeded Latin hypercube)
     samples: 200                  # lhs: points per method × law × move
     sample_seed: 0                # lhs
@@ -41,7 +42,7 @@ from .point import ESTIMATORS, GUST_ANCHORS, PointSpec
 TOP_KEYS = {"name", "description", "crane", "control_period", "physics_dt", "moves", "methods", "laws",
             "estimator", "seed", "duration", "disturbances", "sensors", "estimator_latency_periods",
             "drive_time_constant", "sample", "samples", "sample_seed", "batch_size", "factors", "gust",
-            "settle_tolerance", "position_tolerance"}
+            "settle_tolerance", "position_tolerance", "rope_id"}
 MOVE_KEYS = {"distance", "start"}
 DISTURBANCE_KEYS = {"wind_force", "wind_gusts", "wind_turbulence_std"}
 SENSOR_KEYS = {"imu_noise", "imu_bias_accel", "imu_bias_gyro", "imu_dropout_fraction"}
@@ -198,6 +199,15 @@ def expand(path, raw: dict) -> Sweep:
     est = raw.get("estimator", "pendulum")
     if est not in ESTIMATORS:
         raise _err(path, "estimator", f"unknown {est!r}; known: {', '.join(ESTIMATORS)}")
+    if "rope_id" in raw:
+        from crane_estimator.rope_id import identifiable
+
+        if not isinstance(raw["rope_id"], bool):
+            raise _err(path, "rope_id", f"true or false, got {raw['rope_id']!r}")
+        if raw["rope_id"] and (est != "pendulum" or not identifiable(crane_obj)):
+            raise _err(path, "rope_id", "needs the pendulum estimator and a single pendulum without a hoist joint "
+                       f"(estimator {est!r}, crane {crane!r})")
+        base["rope_id"] = raw["rope_id"]
     base["estimator"] = est
     for section, keys in (("disturbances", DISTURBANCE_KEYS), ("sensors", SENSOR_KEYS), ("gust", GUST_KEYS)):
         sec = raw.get(section) or {}

@@ -50,6 +50,10 @@ def _with(**changes):
     (dict(disturbances__wind_gusts=[[1.0, 0.0, 1, 0, 0]]), "disturbances.wind_gusts[0][1]: duration must be > 0"),
     (dict(sensors__imu_dropout_fraction=1.5), "sensors.imu_dropout_fraction: must be < 1"),
     (dict(moves=[{"distance": 0.5, "start": 99.0}]), "moves[0].start: 99.0 m is outside the rails"),
+    (dict(rope_id="yes"), "rope_id: true or false, got 'yes'"),
+    (dict(rope_id=True), "rope_id: needs the pendulum estimator"),  # BASE runs on the truth
+    (dict(rope_id=True, estimator="pendulum", crane="industrial_overhead_5t"), "rope_id: needs the pendulum "
+     "estimator and a single pendulum without a hoist joint (estimator 'pendulum', crane 'industrial_overhead_5t')"),
 ])
 def test_a_bad_spec_exits_2_naming_the_key(tmp_path, capsys, changes, key):
     spec = _write(tmp_path, _with(**changes))
@@ -84,6 +88,8 @@ def test_grid_and_latin_hypercube_expand_as_specified(tmp_path):
     assert sorted(np.floor((ropes - 0.75) / 0.5 * 20).astype(int)) == list(range(20))
     assert [p.point_id for p in load_sweep(_write(tmp_path, doc, "lhs2.yaml")).points] == \
         [p.point_id for p in sw.points]  # seeded: the same spec gives the same sample
+    ided = load_sweep(_write(tmp_path, _with(rope_id=True, estimator="pendulum"), "rope_id.yaml")).points
+    assert len(ided) == 2 and all(p.rope_id for p in ided)  # a map with the rope identified from the hook IMU
     u = lhs_unit(10, 2, seed=1)
     assert (np.sort(np.floor(u * 10), axis=0) == np.arange(10)[:, None]).all()
     with pytest.raises(SpecError, match="factors.rope_length_factors.num: not used by sample: lhs"):
