@@ -41,7 +41,8 @@ from .manual_axis import ShapedAxis, braking_speed
 from .types import AxisRef
 
 
-FEEDBACK_HEADROOM = 0.7  #: fraction of the acceleration limit a negative shaper's ramp uses under sway feedback
+#: fraction of the acceleration limit a negative shaper's ramp uses under sway feedback or an operator's hoist
+FEEDBACK_HEADROOM = 0.7
 
 
 @dataclass(frozen=True)
@@ -150,8 +151,11 @@ class ManualReference:
         # a unity-magnitude shaper uses the whole acceleration limit all through its window: with sway feedback
         # its ramp leaves FEEDBACK_HEADROOM of the limit to the feedback (else it saturates: the 'overcurrenting'
         # of negative shapers: "Negative input shaping: eliminating overcurrenting problems…", ASME JDSMC 130(6)
-        # 061012, 2008)
-        frac = FEEDBACK_HEADROOM if feedback and shapers.shaper(config.shaper).negative else 1.0
+        # 061012, 2008), and so it does under an operator's hoist: the phase-true delays drift while the rope
+        # changes, so the limit's check (the delays held) runs over and the drive clips the ±1 impulses' sum
+        # (container_gantry_45t UM-ZVD raising 20 → 12 m at full trolley speed: 0.058°, 12 mm → 0.010°, 2 mm)
+        frac = FEEDBACK_HEADROOM if ((feedback or hoist_limits is not None)
+                                     and shapers.shaper(config.shaper).negative) else 1.0
         self.ax = {a: ShapedAxis(limits[a].max_velocity, frac * limits[a].max_acceleration, dt, positions[a],
                                  1.05 * longest) for a in axes}
         self.sway_state = {a: None for a in axes}

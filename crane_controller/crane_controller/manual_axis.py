@@ -68,6 +68,7 @@ class ShapedAxis:
         self.x_offset = 0.0  #: m, x_s − Σ Aᵢ x_u(t − τᵢ): the shaped position is ∫ v_s while the delays change
         self._warp_window = 0.0  #: s, the longest phase-true delay of the last step (0: the sequence's own times)
         self._rested = True  #: at rest after the last step (:meth:`at_rest`)
+        self._delays: np.ndarray | None = None  #: s, the last step's phase-true delays (None: the sequence's times)
 
     @property
     def history_s(self) -> float:
@@ -143,6 +144,7 @@ class ShapedAxis:
             delays = self.phase.delays(self.k, seq.times, seq.duration)
         vs = float(seq.amplitudes @ self._sample(seq.times if delays is None else delays, self.u_hist))
         xs = float(seq.amplitudes @ self._sample(seq.times if delays is None else delays, self.x_hist))
+        self._delays = delays
         if delays is None:
             self._warp_window = 0.0
             xs += self.x_offset  # exactly 0 on a crane whose rope never changed
@@ -157,9 +159,10 @@ class ShapedAxis:
         """The largest λ ∈ [0, 1] such that the step λ·du of u now keeps the shaped speed within ±v_max and its
         change within a_max·dt per step over the shaper's window, u held after it (see the module docstring)."""
         dt, n = self.dt, len(self.u_hist)
-        if self._window is None or self._window[0] is not seq:
-            m = int(math.ceil(seq.duration / dt)) + 2
-            f = np.minimum(seq.times / dt, n - 3)
+        times = seq.times if self._delays is None else self._delays  # the last step's phase-true delays, held
+        if self._window is None or self._window[0] is not seq or self._delays is not None:
+            m = int(math.ceil(float(times[-1]) / dt)) + 2
+            f = np.minimum(times / dt, n - 3)
             idx = n + np.arange(m)[:, None] - f[None, :]  # future sample j, impulse i → index in [history | held]
             i0 = np.floor(idx).astype(int)
             fr = idx - i0

@@ -68,14 +68,14 @@ class HoistingPendulum:
         return self.x + self.l * math.sin(self.th)
 
 
-def _session(rope0: float, hoist: float, antisway: bool = True, phase: bool = True) -> dict:
+def _session(rope0: float, hoist: float, antisway: bool = True, phase: bool = True, shaper: str = "zvd") -> dict:
     """ZVD open loop: full trolley speed with the hoist at ``hoist`` (deflection) for HOLD s, both released; →
     the residual (max |θ| over 3 periods after the shaped stop) and the load's distance from the trolley from one
     period after it, at the final rope."""
     crane = load(NAME)
     plant = HoistingPendulum(crane, rope0)
     c = Controller(crane, ControllerConfig(law="feedforward", control_period=DT, rope_length=rope0))
-    assert c.enter_manual(0.0, ManualConfig(shaper="zvd", hoist_phase=phase)) == ""
+    assert c.enter_manual(0.0, ManualConfig(shaper=shaper, hoist_phase=phase)) == ""
     rec = []
     t_end = PRESS + HOLD + 60.0
     for k in range(int(round(t_end / DT))):
@@ -113,6 +113,16 @@ def test_hoisting_while_travelling_meets_the_operator_bounds(rope0, hoist):
     frozen = _session(rope0, hoist, phase=False)
     assert frozen["at_rest"] > 0.010 and frozen["residual"] > 5 * warp["residual"], \
         (math.degrees(frozen["residual"]), frozen["at_rest"])
+
+
+def test_a_unity_magnitude_shaper_keeps_the_bounds_while_raising():
+    """UM-ZVD (+1, −1, +1, −1, +1) raising 20 → 12 m at full trolley speed: its speed limit checks the window on
+    the phase-true delays and its ramp keeps 30 % of the acceleration limit in hand (the delays drift while the
+    rope changes). Before (the sequence's times, the whole limit): 0.236°, 49.5 mm at rest, and the trolley
+    stopped 0.66 m from the reference's stop point; the phase delays alone: 0.058°, 12.1 mm (the drive clipped)."""
+    um, unshaped = _session(20.0, -0.5, shaper="umzvd"), _session(20.0, -0.5, antisway=False)
+    assert um["residual"] <= 0.1 * unshaped["residual"] and um["residual"] <= math.radians(0.3), um
+    assert um["at_rest"] <= 0.010 and abs(um["stop"] - um["x_end"]) <= 0.01, um
 
 
 def test_phase_delays_invert_the_integrated_frequency():
