@@ -39,19 +39,20 @@ V, A, T = 0.5, 1.0, pendulum_period(1.2)  # hoang_lab: rated speed, max accelera
 
 @pytest.fixture(scope="module")
 def session(harness, tmp_path_factory):
-    """The runs through run_scenario's run_all, two stacks at a time (the module's domain and a second one)."""
+    """The runs through run_scenario's run_all, the three stacks at once (the module's domain and two more)."""
     from crane_bringup.run_scenario import run_all
     from crane_bringup.scenario import load_scenario
 
     root = tmp_path_factory.mktemp("operator_run")
     f = root / "session.yaml"
     f.write_text(SCENARIO)
-    second = domain_for(f"{__name__}/second")
+    more = [domain_for(f"{__name__}/{k}") for k in (1, 2)]
     try:
-        results = run_all(load_scenario(f).runs, root / "bags", 2, root / "logs", progress=False,
-                          domains=[harness.domain_id, second])
+        results = run_all(load_scenario(f).runs, root / "bags", 3, root / "logs", progress=False,
+                          domains=[harness.domain_id, *more])
     finally:
-        release_domain(second)
+        for d in more:
+            release_domain(d)
     return root, {r["name"]: r for r in results}
 
 

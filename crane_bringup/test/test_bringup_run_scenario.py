@@ -19,7 +19,7 @@ import pytest
 pytest.importorskip("rclpy")
 
 from crane_bringup import bagio, msgdefs  # noqa: E402
-from crane_testing.harness import CRANE, ROOT  # noqa: E402
+from crane_testing.harness import CRANE, ROOT, consecutive_domains, release_domain  # noqa: E402
 from crane_bringup.run_metrics import estimator_error, metrics  # noqa: E402
 from crane_bringup.runs import load_run  # noqa: E402
 
@@ -37,10 +37,10 @@ runs:
 """
 
 
-def _run(harness, tmp_path, *extra, timeout=600):
+def _run(harness, tmp_path, *extra, timeout=600, base=None):
     f = tmp_path / "accept.yaml"
     f.write_text(SCENARIO)
-    env = harness.env({"CRANE_DOMAIN_BASE": str(harness.domain_id)})
+    env = harness.env({"CRANE_DOMAIN_BASE": str(harness.domain_id if base is None else base)})
     return subprocess.run([str(CRANE), "run", "crane_bringup", "run_scenario", str(f), "--out",
                            str(tmp_path / "bags"), "--json", *extra], capture_output=True, text=True,
                           timeout=timeout, env=env, cwd=str(ROOT))
@@ -48,8 +48,14 @@ def _run(harness, tmp_path, *extra, timeout=600):
 
 @pytest.fixture(scope="module")
 def scenario_run(harness, tmp_path_factory):
+    """The three runs at once (``--jobs 3``, on three domains of their own; lockstep: load only slows them)."""
     tmp = tmp_path_factory.mktemp("run")
-    out = _run(harness, tmp)
+    base = consecutive_domains(f"{__name__}/jobs", 3)
+    try:
+        out = _run(harness, tmp, "--jobs", "3", base=base)
+    finally:
+        for d in range(base, base + 3):
+            release_domain(d)
     return tmp, out
 
 

@@ -1,7 +1,7 @@
 """Every shipped scenario can move from where its crane starts: one move of each (a feedback run where it has
 one) through the real nodes (sim_node, planner_node, estimator_node, controller_node, record), judged by the
 ground truth in its bag — the goal is accepted (not refused by the soft limits), the move completes and the load
-ends at the goal. Scenarios that only include others are covered through them. Two stacks at a time."""
+ends at the goal. Scenarios that only include others are covered through them. Every stack at once."""
 import math
 from dataclasses import replace
 from pathlib import Path
@@ -62,16 +62,17 @@ def test_one_move_of_every_shipped_scenario_reaches_its_goal_through_the_nodes(h
 
     chosen = _chosen_runs()
     assert {n for n, _ in chosen} >= {"demo", "hoang_lab_all", "container_gantry", "industrial_overhead"}
-    # run names are unique per scenario only: prefix the scenario; the longest move (sim time) first, so the
-    # two lanes end together
+    # run names are unique per scenario only: prefix the scenario; every run at once, each on its own domain
+    # (lockstep: the load of the others only slows it), the longest move (sim time) first
     chosen.sort(key=lambda c: -_sim_seconds(c[1]))
     specs = [replace(s, name=f"{n}-{s.name}".replace("+", "_")) for n, s in chosen]
-    second = domain_for(f"{__name__}/second")
+    more = [domain_for(f"{__name__}/{k}") for k in range(1, len(specs))]
     try:
-        results = run_all(specs, tmp_path / "bags", 2, Path(tmp_path / "logs"), progress=False,
-                          domains=[harness.domain_id, second])
+        results = run_all(specs, tmp_path / "bags", len(specs), Path(tmp_path / "logs"), progress=False,
+                          domains=[harness.domain_id, *more])
     finally:
-        release_domain(second)
+        for d in more:
+            release_domain(d)
     by_name = {r["name"]: r for r in results}
     assert len(results) == len(specs), [r.get("verdict") for r in results]
     for spec in specs:

@@ -55,8 +55,38 @@ def domain_for(key: str, low: int = 10, high: int = 99) -> int:
     raise RuntimeError(f"no free ROS_DOMAIN_ID in [{low}, {high}]: {span} test modules or runs hold them all")
 
 
+def consecutive_domains(key: str, n: int, low: int = 10, high: int = 99) -> int:
+    """The first of ``n`` consecutive ROS_DOMAIN_IDs in [low, high], each locked as :func:`domain_for` locks
+    one: for a subprocess that takes a base and uses base + 0..n−1 (``run_scenario --jobs n`` with
+    ``CRANE_DOMAIN_BASE``). Give each back with :func:`release_domain`."""
+    import fcntl
+    import zlib
+
+    span = high - low + 1 - (n - 1)
+    start = zlib.crc32(key.encode()) % span
+    for i in range(span):
+        base = low + (start + i) % span
+        taken: list[int] = []
+        for domain in range(base, base + n):
+            if domain in _DOMAIN_LOCKS:
+                break
+            f = open(Path(tempfile.gettempdir()) / f"crane-ros-domain-{domain}.lock", "w")
+            try:
+                fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except OSError:
+                f.close()
+                break
+            _DOMAIN_LOCKS[domain] = f
+            taken.append(domain)
+        if len(taken) == n:
+            return base
+        for domain in taken:
+            release_domain(domain)
+    raise RuntimeError(f"no {n} consecutive free ROS_DOMAIN_IDs in [{low}, {high}]")
+
+
 def release_domain(domain: int) -> None:
-    """Give back a domain taken by :func:`domain_for`."""
+    """Give back a domain taken by :func:`domain_for` or :func:`consecutive_domains`."""
     f = _DOMAIN_LOCKS.pop(domain, None)
     if f is not None:
         f.close()
