@@ -66,3 +66,31 @@ def test_dead_process_log_tail_is_reported(harness):
     harness.wait_exit(proc, timeout_s=30)
     assert proc in harness.died()
     assert "bad interface type" in harness.report()
+
+
+def test_consecutive_domains_skip_a_held_one_and_lock_each(tmp_path, monkeypatch):
+    """run_scenario --jobs n takes CRANE_DOMAIN_BASE and uses base + 0..n-1: all n must be free and held. (Lock
+    files in a folder of this test's own and IDs above the suite's 10..99, so nothing else can interfere.)"""
+    import fcntl
+    import tempfile
+
+    from crane_testing.harness import consecutive_domains, domain_for, release_domain
+
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    held = domain_for("test_consecutive_domains/held", low=201, high=201)
+    try:
+        base = consecutive_domains("test_consecutive_domains", 3, low=200, high=204)
+        assert base == 202  # 200..202 and 201..203 contain the held 201
+        for d in range(base, base + 3):  # another process cannot take them while they are held
+            with open(tmp_path / f"crane-ros-domain-{d}.lock", "w") as f:
+                with pytest.raises(OSError):
+                    fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        with pytest.raises(RuntimeError, match="no 3 consecutive free"):
+            consecutive_domains("test_consecutive_domains/2", 3, low=200, high=204)
+        for d in range(base, base + 3):
+            release_domain(d)
+        assert consecutive_domains("test_consecutive_domains/3", 3, low=202, high=204) == 202  # given back
+        for d in range(202, 205):
+            release_domain(d)
+    finally:
+        release_domain(held)
