@@ -35,23 +35,14 @@ def domain_for(key: str, low: int = 10, high: int = 99) -> int:
     the same time (two terminals, parallel CI jobs), never share a domain. The lock is held until
     :func:`release_domain` or the process ends.
     """
-    import fcntl
     import zlib
 
     span = high - low + 1
     start = zlib.crc32(key.encode()) % span
     for i in range(span):
         domain = low + (start + i) % span
-        if domain in _DOMAIN_LOCKS:
-            continue
-        f = open(Path(tempfile.gettempdir()) / f"crane-ros-domain-{domain}.lock", "w")
-        try:
-            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError:
-            f.close()
-            continue
-        _DOMAIN_LOCKS[domain] = f
-        return domain
+        if _lock_domain(domain):
+            return domain
     raise RuntimeError(f"no free ROS_DOMAIN_ID in [{low}, {high}]: {span} test modules or runs hold them all")
 
 
@@ -59,7 +50,6 @@ def consecutive_domains(key: str, n: int, low: int = 10, high: int = 99) -> int:
     """The first of ``n`` consecutive ROS_DOMAIN_IDs in [low, high], each locked as :func:`domain_for` locks
     one: for a subprocess that takes a base and uses base + 0..n−1 (``run_scenario --jobs n`` with
     ``CRANE_DOMAIN_BASE``). Give each back with :func:`release_domain`."""
-    import fcntl
     import zlib
 
     span = high - low + 1 - (n - 1)
@@ -68,21 +58,30 @@ def consecutive_domains(key: str, n: int, low: int = 10, high: int = 99) -> int:
         base = low + (start + i) % span
         taken: list[int] = []
         for domain in range(base, base + n):
-            if domain in _DOMAIN_LOCKS:
+            if not _lock_domain(domain):
                 break
-            f = open(Path(tempfile.gettempdir()) / f"crane-ros-domain-{domain}.lock", "w")
-            try:
-                fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
-            except OSError:
-                f.close()
-                break
-            _DOMAIN_LOCKS[domain] = f
             taken.append(domain)
         if len(taken) == n:
             return base
         for domain in taken:
             release_domain(domain)
     raise RuntimeError(f"no {n} consecutive free ROS_DOMAIN_IDs in [{low}, {high}]")
+
+
+def _lock_domain(domain: int) -> bool:
+    """Take ``domain``'s lock file (``$TMPDIR/crane-ros-domain-<id>.lock``) unless this process or another holds it."""
+    import fcntl
+
+    if domain in _DOMAIN_LOCKS:
+        return False
+    f = open(Path(tempfile.gettempdir()) / f"crane-ros-domain-{domain}.lock", "w")
+    try:
+        fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        f.close()
+        return False
+    _DOMAIN_LOCKS[domain] = f
+    return True
 
 
 def release_domain(domain: int) -> None:
