@@ -39,7 +39,8 @@ PARAMS = ParamTable("controller_node", "anti-sway controller: control laws, supe
           "estimator"),
     Param("use_identified_rope", False, "redesign the lqr (and operator mode's shaper, at the next press from rest) "
           "on the rope the estimator identified (its identify_rope: the estimate's rope_length) on a crane whose "
-          "rope no hoist joint measures; never with the estimator's adaptive"),
+          "rope no hoist joint measures (in a planned move at the plan's end); never with the estimator's "
+          "adaptive"),
     Param("follow_reference", False, "track a plan published on reference (off: planning never moves the crane; "
           "moves go through execute_move)"),
     Param("diagnostics_period_s", 1.0, "period of the /diagnostics status", unit="s", min=0.0,
