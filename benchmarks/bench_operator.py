@@ -24,11 +24,11 @@ import numpy as np
 from crane_description import load
 from crane_sim.simulator import CraneSimulator, SimConfig
 from crane_testing import closed_loop
-from crane_testing.estimated import EstimatorSway
+from crane_testing.estimated import EstimatorSway, RopeIdSway
 
 from crane_controller.controller import Controller, ControllerConfig
 from crane_controller.manual import ManualConfig, StickInput
-from crane_estimator.rope_id import RopeIdConfig, RopeIdentifier, identifiable
+from crane_estimator.rope_id import identifiable
 
 CYCLES = {"hoang_lab": 0.02, "industrial_overhead_5t": 0.04, "ornl_overhead": 0.02}
 EXTRA_CYCLES = {"container_gantry_45t": 0.04}  #: not seed cranes: --cranes only (a velocity-driven hoist: hoisting
@@ -101,18 +101,11 @@ def run_session(name: str, rows, t_end: float, shaper: str, feedback: bool, rope
     ctl = Controller(crane, ControllerConfig(law=law, control_period=dt))
     source = None
     if feedback:
-        est = EstimatorSway(crane)
-        use_id = ROPE_ID if rope_id is None else rope_id
-        rid = RopeIdentifier(RopeIdConfig.for_crane(crane)) if use_id and identifiable(crane) else None
+        use_id = (ROPE_ID if rope_id is None else rope_id) and identifiable(crane)
+        # the rope from the hook IMU and the trolley encoder as the nodes run it: EKF and lqr take it
+        est = RopeIdSway(crane, ctl) if use_id else EstimatorSway(crane)
 
         def source(sim_, imu, joints):
-            if rid is not None:  # the rope from the hook IMU and the trolley encoder: EKF and lqr take it
-                v = joints["trolley"].velocity
-                for smp in imu:
-                    if rid.imu(smp.stamp, smp.accel, smp.gyro, v) is not None:
-                        rope = rid.for_model(crane.rope.length)
-                        est.est.set_rope(rope)
-                        ctl.retune_rope(rope)
             s = est(sim_, imu, joints)
             return s if est.valid else None
     antisway = shaper != "none"
