@@ -89,6 +89,38 @@ def _wait(ros, harness: Harness, pred, timeout_s: float, what: str, node: str) -
     raise NodeFailure(node, f"timed out after {timeout_s:.0f} s waiting for {what}", proc.tail(30) if proc else "")
 
 
+#: s without a service's answer before the request is sent again: Fast DDS drops a response whose reader the
+#: server has not matched yet ("failed to send response (timeout): client will not receive response", seen once
+#: in a clean-clone CI run: planner_node answered a plan_move that never arrived), and service_is_ready only says
+#: the request path is matched. A plan takes well under this; a repeated request is planned again (idempotent)
+SERVICE_RETRY_S = 15.0
+
+
+def _call(ros, harness: Harness, client, req, timeout_s: float, what: str, node: str):
+    """The answer of ``client`` to ``req`` within ``timeout_s``, asking again every :data:`SERVICE_RETRY_S`
+    without one (the first of the calls' answers is taken)."""
+    deadline = time.monotonic() + timeout_s
+    futures = [client.call_async(req)]
+    sent = time.monotonic()
+    while time.monotonic() < deadline:
+        _check(harness)
+        done = next((f for f in futures if f.done()), None)
+        if done is not None:
+            return done.result()
+        if time.monotonic() - sent >= SERVICE_RETRY_S:
+            print(f"run_scenario: no answer from {node} within {SERVICE_RETRY_S:g} s ({what}): asking again",
+                  file=sys.stderr, flush=True)
+            futures.append(client.call_async(req))
+            sent = time.monotonic()
+        ros.executor.spin_once(timeout_sec=0.05)
+    done = next((f for f in futures if f.done()), None)
+    if done is not None:
+        return done.result()
+    proc = next((p for p in harness.procs if p.name == node), None)
+    raise NodeFailure(node, f"timed out after {timeout_s:.0f} s waiting for {what} ({len(futures)} requests sent)",
+                      proc.tail(30) if proc else "")
+
+
 def _set_run_info(ros, harness: Harness, info: dict, timeout_s: float) -> None:
     """Give the recorder the run information once the plan is known (its ``run_info`` parameter)."""
     from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
@@ -98,10 +130,9 @@ def _set_run_info(ros, harness: Harness, info: dict, timeout_s: float) -> None:
     _wait(ros, harness, client.service_is_ready, timeout_s, "its set_parameters service", "record")
     req = SetParameters.Request(parameters=[Parameter(name="run_info", value=ParameterValue(
         type=ParameterType.PARAMETER_STRING, string_value=json.dumps(info)))])
-    fut = client.call_async(req)
-    _wait(ros, harness, fut.done, timeout_s, "run_info to be accepted", "record")
-    if not fut.result().results[0].successful:
-        raise NodeFailure("record", f"refused run_info: {fut.result().results[0].reason}")
+    result = _call(ros, harness, client, req, timeout_s, "run_info to be accepted", "record")
+    if not result.results[0].successful:
+        raise NodeFailure("record", f"refused run_info: {result.results[0].reason}")
 
 
 #: how the controller's result messages begin (crane_controller.move.MoveMonitor and controller_node)
@@ -266,9 +297,7 @@ def _execute(spec: RunSpec, harness: Harness, ros, res: RunResult, startup_timeo
         req.hoist, req.goal_rope_length = True, m.hoist_to
     for k, v in spec.options.items():
         setattr(req, k, v)
-    future = plan_client.call_async(req)
-    _wait(ros, harness, future.done, 120.0, "a plan_move answer", "planner_node")
-    plan = future.result()
+    plan = _call(ros, harness, plan_client, req, 120.0, "a plan_move answer", "planner_node")
     if not plan.success:
         raise GoalRefused(f"plan_move refused {spec.method}: {plan.message}")
     res.plan = {"method": plan.method, "duration": plan.duration, "rigid_body_time": plan.rigid_body_time,
