@@ -142,15 +142,17 @@ class ShapedAxis:
                 self.phase.forget()
             self.phase.push(self.k, omega)
             delays = self.phase.delays(self.k, seq.times, seq.duration)
-        vs = float(seq.amplitudes @ self._sample(seq.times if delays is None else delays, self.u_hist))
-        xs = float(seq.amplitudes @ self._sample(seq.times if delays is None else delays, self.x_hist))
+        taps = seq.times if delays is None else delays
+        vs = float(seq.amplitudes @ self._sample(taps, self.u_hist))
+        xs = float(seq.amplitudes @ self._sample(taps, self.x_hist))
         self._delays = delays
         if delays is None:
             self._warp_window = 0.0
             xs += self.x_offset  # exactly 0 on a crane whose rope never changed
         else:
             self._warp_window = float(delays[-1])
-            xs, self.x_offset = self.xs + 0.5 * (self.vs + vs) * dt, self.xs + 0.5 * (self.vs + vs) * dt - xs
+            integrated = self.xs + 0.5 * (self.vs + vs) * dt
+            xs, self.x_offset = integrated, integrated - xs
         self.xs, self.vs = xs, vs
         self._rested = self.at_rest(t_next, seq)
         return self.xs, self.vs

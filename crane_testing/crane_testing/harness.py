@@ -35,20 +35,12 @@ def domain_for(key: str, low: int = 10, high: int = 99) -> int:
     the same time (two terminals, parallel CI jobs), never share a domain. The lock is held until
     :func:`release_domain` or the process ends.
     """
-    import zlib
-
-    span = high - low + 1
-    start = zlib.crc32(key.encode()) % span
-    for i in range(span):
-        domain = low + (start + i) % span
-        if _lock_domain(domain):
-            return domain
-    raise RuntimeError(f"no free ROS_DOMAIN_ID in [{low}, {high}]: {span} test modules or runs hold them all")
+    return consecutive_domains(key, 1, low, high)
 
 
 def consecutive_domains(key: str, n: int, low: int = 10, high: int = 99) -> int:
-    """The first of ``n`` consecutive ROS_DOMAIN_IDs in [low, high], each locked as :func:`domain_for` locks
-    one: for a subprocess that takes a base and uses base + 0..n−1 (``run_scenario --jobs n`` with
+    """The first of ``n`` consecutive ROS_DOMAIN_IDs in [low, high], each locked as :func:`domain_for` says
+    (:func:`domain_for` is this with n = 1): for a subprocess that takes a base and uses base + 0..n−1 (``run_scenario --jobs n`` with
     ``CRANE_DOMAIN_BASE``). Give each back with :func:`release_domain`."""
     import zlib
 
@@ -65,6 +57,8 @@ def consecutive_domains(key: str, n: int, low: int = 10, high: int = 99) -> int:
             return base
         for domain in taken:
             release_domain(domain)
+    if n == 1:
+        raise RuntimeError(f"no free ROS_DOMAIN_ID in [{low}, {high}]: {span} test modules or runs hold them all")
     raise RuntimeError(f"no {n} consecutive free ROS_DOMAIN_IDs in [{low}, {high}]")
 
 
