@@ -24,6 +24,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from crane_description.physics import pendulum_period
 from scipy import optimize, signal
 
 
@@ -122,7 +123,7 @@ class IdentificationRefused(IdentificationError):
 
 
 def advice(rope_length: float = 1.2, limits: QualityLimits = QualityLimits(), gravity: float = 9.81) -> str:
-    period = 2 * math.pi * math.sqrt(rope_length / gravity)
+    period = pendulum_period(rope_length, gravity)
     return ADVICE.format(periods=limits.min_periods + 1, seconds=(limits.min_periods + 1) * period + 1,
                          rope=rope_length)
 

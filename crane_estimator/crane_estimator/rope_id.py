@@ -33,6 +33,7 @@ from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
+from crane_description.physics import pendulum_period
 
 
 WINDOW_PERIODS = 0.9  #: :meth:`RopeIdConfig.for_crane`: the window in pendulum periods of the description's rope
@@ -61,7 +62,7 @@ class RopeIdConfig:
         """From a crane description: gravity, IMU height, rope range; the window ``WINDOW_PERIODS`` of the
         pendulum period at the description's rope (a window shorter than a period has too little of the swing
         to separate the rope from the bias terms: ornl_overhead, T = 6.3 s, with a 2 s window took none)."""
-        period = 2 * math.pi * math.sqrt(crane.rope.length / crane.gravity)
+        period = pendulum_period(crane.rope.length, crane.gravity)
         base = dict(window_s=WINDOW_PERIODS * period, smooth_s=SMOOTH_PERIODS * period, gravity=crane.gravity,
                     imu_height=crane.imu.offset[2],
                     min_length=crane.rope.min_length, max_length=crane.rope.max_length)
