@@ -85,8 +85,13 @@ def _wait(ros, harness: Harness, pred, timeout_s: float, what: str, node: str) -
         ros.executor.spin_once(timeout_sec=0.05)
     if pred():
         return
+    raise _timed_out(harness, node, f"timed out after {timeout_s:.0f} s waiting for {what}")
+
+
+def _timed_out(harness: Harness, node: str, why: str) -> NodeFailure:
+    """The failure of a wait on ``node``, with its log tail."""
     proc = next((p for p in harness.procs if p.name == node), None)
-    raise NodeFailure(node, f"timed out after {timeout_s:.0f} s waiting for {what}", proc.tail(30) if proc else "")
+    return NodeFailure(node, why, proc.tail(30) if proc else "")
 
 
 #: s without a service's answer before the request is sent again: Fast DDS drops a response whose reader the
@@ -116,9 +121,8 @@ def _call(ros, harness: Harness, client, req, timeout_s: float, what: str, node:
     done = next((f for f in futures if f.done()), None)
     if done is not None:
         return done.result()
-    proc = next((p for p in harness.procs if p.name == node), None)
-    raise NodeFailure(node, f"timed out after {timeout_s:.0f} s waiting for {what} ({len(futures)} requests sent)",
-                      proc.tail(30) if proc else "")
+    raise _timed_out(harness, node, f"timed out after {timeout_s:.0f} s waiting for {what} ({len(futures)} requests "
+                     "sent)")
 
 
 def _set_run_info(ros, harness: Harness, info: dict, timeout_s: float) -> None:
