@@ -37,12 +37,15 @@ def test_a_sim_reset_restarts_estimator_and_controller_and_the_loop_steps_on(har
             diags[st.name] = {kv.key: kv.value for kv in st.values}
     ros.node.create_subscription(DiagnosticArray, "/diagnostics", on_diag, 50)
     ros.spin_until(lambda: truth and _t(truth[-1]) > 1.5, 90, "the loop at t > 1.5 s")
+    # the loop can pass 1.5 s within 0.3 s of the controller's start, before this process has matched the
+    # controller's status writer (a stop-24 CI run: no status at all by the end); wait for that match here
+    ros.spin_until(lambda: bool(status), 30, "a ControllerStatus from the controller")
     ros.spin_until(lambda: any(k.startswith("crane_sim") for k in diags), 10, "the sim's diagnostics")
     timeouts_before = int(next(v for k, v in diags.items() if k.startswith("crane_sim"))["cmd_timeouts"])
     reset = ros.wait_for_service(ResetSim, "/crane/reset", timeout_s=30)
     # counted before the call: while it waits for the response this process may already take in the new
     # timeline's first second (the loop runs ~10-20x real time), and counting after would skip those
-    n_before, n_sway = len(truth), len(sway)
+    n_before, n_sway, n_status = len(truth), len(sway), len(status)
     res = ros.call(reset, ResetSim.Request(to_rest=True), timeout_s=30)
     assert res.success, res.message
 
@@ -67,6 +70,7 @@ def test_a_sim_reset_restarts_estimator_and_controller_and_the_loop_steps_on(har
     fresh = [s for s in sway[n_sway:] if _t(s) < 1.3]  # estimates on the new timeline
     assert len(fresh) > 50  # one per 20 ms step
     assert all(s.valid for s in fresh if _t(s) > 1.05)  # valid again after converge_time_s (1 s) of good data
+    ros.spin_until(lambda: len(status) > n_status, 30, "a ControllerStatus after the reset")
     st = status[-1]
     assert st.state == ControllerStatus.STATE_IDLE and st.watchdog_ok, (st.state, st.message)
     assert all(p.alive() for p in harness.procs)
