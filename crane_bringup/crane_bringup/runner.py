@@ -229,9 +229,11 @@ def run_one(spec: RunSpec, bag_dir: str, domain: int, log_dir: str, startup_time
         res.log_tail = traceback.format_exc(limit=5)
         recorder = next((p for p in harness.procs if p.name == "record"), None)
     finally:
-        # the controller first (the sim then waits: nothing more happens), then the rest at once (the recorder
-        # finalizes its bag meanwhile; their shutdowns overlap)
+        # the controller first (the sim then waits: nothing more happens), then the recorder while every writer
+        # is still alive (it drains what its readers still hold: a starved recorder's sway reader was once 92
+        # steps behind its joint_states reader when the estimator was stopped beside it), then the rest at once
         harness.stop_together([p for p in harness.procs if p.name == "controller_node"], timeout_s=10.0)
+        harness.stop_together([p for p in harness.procs if p.name == "record"], timeout_s=10.0)
         harness.stop_together([p for p in harness.procs if p.alive()], timeout_s=10.0)
         if ros is not None:
             try:
