@@ -2,7 +2,8 @@
 the result (JSON lines). The client side of the action for machines without ros2cli.
 
     ./crane run crane_controller execute_move --goal 2.0 [--method zvd] [--bridge Y] [--tolerance 0.005]
-        [--max-velocity V] [--max-acceleration A] [--timeout 120] [--namespace /crane] [--cancel-after S] [--preempt]
+        [--max-velocity V] [--max-acceleration A] [--timeout 120] [--namespace /crane] [--cancel-after S]
+        [--cancel-wait 60] [--preempt]
 
 Output: one JSON object per line, strict JSON (no NaN: a missing number is null), SI units throughout — metres,
 seconds, angles in radians. ``{"feedback": {...}}`` lines carry the progress, position error, sway and the
@@ -11,7 +12,9 @@ the last line is ``{"result": {...}}`` with the goal status by name (action_msgs
 CANCELED, ABORTED).
 
 Ctrl-C (SIGINT) cancels the goal — the controller then makes its controlled stop, as ``ros2 action send_goal``
-does — waits up to 10 s for the canceled result, prints it and exits 130 (a second Ctrl-C exits 130 at once).
+does — waits up to ``--cancel-wait`` (60 s) for the canceled result, prints it and exits 130 (a second Ctrl-C
+exits 130 at once). The wait covers a big crane's stop: container_gantry_45t's trolley from 3.2 m/s at 0.35 m/s²
+plus the ZV stop's half period on a 35 m rope is about 15 s of real time.
 Exit 0 when the move succeeded, 1 when it ended without success (aborted, canceled, no result in --timeout), 2 on
 bad arguments or when no action server answers.
 """
@@ -25,7 +28,6 @@ import sys
 import threading
 import time
 
-CANCEL_WAIT_S = 10.0
 
 
 class GoalStatus:
@@ -46,6 +48,8 @@ def _parser() -> argparse.ArgumentParser:
     ap.add_argument("--max-acceleration", type=float, default=0.0, help="[m/s^2] (0 = crane limit)")
     ap.add_argument("--timeout", type=float, default=120.0, help="[s] wall-clock wait for the result")
     ap.add_argument("--cancel-after", type=float, default=0.0, help="[s] cancel the goal after this (0 = never)")
+    ap.add_argument("--cancel-wait", type=float, default=60.0,
+                    help="[s] after Ctrl-C, the wall-clock wait for the canceled result (the controlled stop)")
     ap.add_argument("--preempt", action="store_true", help="replace a move in progress")
     ap.add_argument("--namespace", default="/crane")
     return ap
@@ -89,7 +93,7 @@ def main(argv: list[str] | None = None) -> int:
 
 def _main(argv: list[str] | None) -> int:
     args = _parser().parse_args(argv)
-    for name in ("goal", "tolerance", "max_velocity", "max_acceleration", "timeout", "cancel_after"):
+    for name in ("goal", "tolerance", "max_velocity", "max_acceleration", "timeout", "cancel_after", "cancel_wait"):
         v = getattr(args, name)
         if not math.isfinite(v) or (name != "goal" and v < 0):
             print(f"execute_move: --{name.replace('_', '-')}: must be a finite number"
@@ -151,7 +155,7 @@ def _main(argv: list[str] | None) -> int:
                     gh.cancel_goal_async()
                     canceled = True
         except KeyboardInterrupt:
-            return _cancel_on_interrupt(node, gh, res_fut, status)
+            return _cancel_on_interrupt(node, gh, res_fut, status, args.cancel_wait)
         if not res_fut.done():
             print(f"execute_move: no result within {args.timeout} s", file=sys.stderr)
             return 1
@@ -169,20 +173,21 @@ def _result(r, status: dict) -> dict:
             "residual_sway": r.result.residual_sway, "move_time": r.result.move_time, **status}
 
 
-def _cancel_on_interrupt(node, gh, res_fut, status: dict) -> int:
+def _cancel_on_interrupt(node, gh, res_fut, status: dict, wait_s: float) -> int:
     """Ctrl-C during the move: cancel the goal (the controller's controlled stop), print the result, exit 130."""
     import rclpy
 
     print("execute_move: interrupted: canceling the goal (controlled stop)", file=sys.stderr, flush=True)
     gh.cancel_goal_async()
-    deadline = time.monotonic() + CANCEL_WAIT_S
+    deadline = time.monotonic() + wait_s
     while not res_fut.done() and time.monotonic() < deadline:
         rclpy.spin_once(node, timeout_sec=0.1)
     if res_fut.done():
         rclpy.spin_once(node, timeout_sec=0.1)  # the status after the stop
         _print({"result": _result(res_fut.result(), status)})
     else:
-        print(f"execute_move: no result within {CANCEL_WAIT_S:.0f} s of the cancel request", file=sys.stderr)
+        print(f"execute_move: no result within {wait_s:g} s of the cancel request (--cancel-wait); the controller "
+              f"may still be stopping the crane", file=sys.stderr)
     return 130
 
 

@@ -33,7 +33,8 @@ def test_invalid_parameter_exits_2_naming_it(param, value, message):
     assert message in r.stderr and "Traceback" not in r.stderr
 
 
-@pytest.mark.parametrize("args, message", [(["--goal", "nan"], "--goal"), (["--goal", "1", "--timeout", "-3"], "--timeout")])
+@pytest.mark.parametrize("args, message", [(["--goal", "nan"], "--goal"), (["--goal", "1", "--timeout", "-3"], "--timeout"),
+                                           (["--goal", "1", "--cancel-wait", "-1"], "--cancel-wait")])
 def test_execute_move_cli_rejects_bad_arguments(args, message):
     r = _run("execute_move", *args, timeout=60)
     assert r.returncode == 2 and message in r.stderr

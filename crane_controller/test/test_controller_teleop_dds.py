@@ -59,9 +59,11 @@ def test_keys_become_joy_and_quit_releases(harness, ros):
         last = joy[-1]
         assert list(last.axes) == [0.5, 0.25, 0.0] and list(last.buttons) == [1, 1, 0], last
         assert sum(m.buttons[2] for m in joy[n:]) == 1
-        stamps = [m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for m in joy[-10:]]
-        rate = (len(stamps) - 1) / (stamps[-1] - stamps[0])
-        assert 30 < rate < 70, rate  # ~50 Hz (loose: a loaded machine delays a tick now and then)
+        stamps = [m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for m in joy]
+        gaps = [b - a for a, b in zip(stamps, stamps[1:])]
+        # rate_hz 50 took effect and is never exceeded: the shortest gap is one 20 ms period (the default 20 Hz
+        # would give >= 50 ms); a loaded machine makes some gaps longer, not shorter - the mean is not asserted
+        assert 0.8 * 0.02 <= min(gaps) < 0.04, sorted(gaps)[:5]
         os.write(master, b"q")
         assert proc.wait(timeout=20) == 0
         ros.spin_for(0.3)
