@@ -32,7 +32,7 @@ from crane_msgs.msg import SwayEstimate
 
 from .core import Estimate, Estimator, config_for_crane
 from .params import PARAMS
-from .rope_id import RopeFeed, identifiable
+from .rope_id import RopeFeed, refusal
 from .sync import StepSync
 
 #: readers: reliable, transient-local and deep (10 s of a 200 Hz IMU, 20 s of 50 Hz joint readings), so a node
@@ -89,11 +89,9 @@ class EstimatorNode(Node):
         self.cfg = cfg
         self.est = Estimator(cfg)
         self.crane = crane
-        if p["identify_rope"] and (p["adaptive"] or not identifiable(crane) or cfg.method != "pendulum"):
-            raise ValueError("identify_rope: needs method pendulum, adaptive off and a single-pendulum crane whose "
-                             f"rope no hoist joint measures ('{crane.name}': hook block "
-                             f"{'yes' if crane.hook is not None else 'no'}, hoist "
-                             f"{'yes' if crane.hoist is not None else 'no'})")
+        why = refusal(crane, cfg.method, p["adaptive"]) if p["identify_rope"] else ""
+        if why:
+            raise ValueError(f"identify_rope: {why}")
         self.rope_feed = RopeFeed(crane) if p["identify_rope"] else None
         self.crane_name = p["crane"]
         self.per_step = p["publish"] == "step"

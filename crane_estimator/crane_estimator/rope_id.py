@@ -45,6 +45,18 @@ def identifiable(crane) -> bool:
     return crane.hook is None and crane.hoist is None
 
 
+def refusal(crane, method: str = "pendulum", adaptive: bool = False) -> str:
+    """Why the rope of ``crane`` cannot be identified with this estimator, '' when it can — the one rule that
+    estimator_node (``identify_rope``), crane_testing's ``RopeIdSway``, a sweep point and a sweep spec apply, each
+    prefixing its own parameter name: the pendulum EKF without the adaptive rope, on :func:`identifiable` cranes."""
+    why = ([f"estimator {method!r}"] if method != "pendulum" else []) + (["adaptive on"] if adaptive else []) + \
+        (["a hook block"] if crane.hook is not None else []) + (["a hoist joint"] if crane.hoist is not None else [])
+    if not why:
+        return ""
+    return (f"needs the pendulum estimator (adaptive off) and a single-pendulum crane whose rope no hoist joint "
+            f"measures (crane {crane.name!r}: {', '.join(why)})")
+
+
 @dataclass(frozen=True)
 class RopeIdConfig:
     window_s: float = 2.0  #: s, length of one window's fit

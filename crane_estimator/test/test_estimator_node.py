@@ -149,3 +149,11 @@ def test_invalid_parameter_exits_2(harness):
         p = harness.start("crane_estimator", "estimator_node", params=params, name=f"bad-{name}")
         assert harness.wait_exit(p, 60) == 2
         assert name in p.log() and "Traceback" not in p.log()
+    # identify_rope where the rope cannot be identified: a hook block (double pendulum), the quaternion filter
+    for params, why in (({"crane": "industrial_overhead_5t", "identify_rope": True}, "a hook block"),
+                        ({"crane": "hoang_lab", "identify_rope": True, "method": "quaternion"},
+                         "estimator 'quaternion'")):
+        p = harness.start("crane_estimator", "estimator_node", params=params, name="bad-identify_rope")
+        assert harness.wait_exit(p, 60) == 2
+        assert "identify_rope: needs the pendulum estimator" in p.log() and why in p.log(), p.log()
+        assert "Traceback" not in p.log()

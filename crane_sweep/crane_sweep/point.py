@@ -183,8 +183,10 @@ def check(spec: PointSpec) -> None:
             raise ValueError(f"{name}: must be a finite number > 0, got {v!r}")
     if not isinstance(spec.rope_id, bool):
         raise ValueError(f"rope_id: true or false, got {spec.rope_id!r}")
-    if spec.rope_id and spec.estimator != "pendulum":
-        raise ValueError(f"rope_id: needs the pendulum estimator, got estimator {spec.estimator!r}")
+    if spec.rope_id and spec.estimator != "pendulum":  # the crane's side: RopeIdSway, with the same rule's reason
+        from crane_estimator.rope_id import refusal
+
+        raise ValueError(f"rope_id: {refusal(_load_crane(spec.crane), spec.estimator)}")
     if not 0.0 <= spec.imu_dropout_fraction < 1.0:
         raise ValueError(f"imu_dropout_fraction: must be in [0, 1), got {spec.imu_dropout_fraction!r}")
     if int(spec.estimator_latency_periods) != spec.estimator_latency_periods or spec.estimator_latency_periods < 0:

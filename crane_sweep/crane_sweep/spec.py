@@ -200,13 +200,13 @@ def expand(path, raw: dict) -> Sweep:
     if est not in ESTIMATORS:
         raise _err(path, "estimator", f"unknown {est!r}; known: {', '.join(ESTIMATORS)}")
     if "rope_id" in raw:
-        from crane_estimator.rope_id import identifiable
+        from crane_estimator.rope_id import refusal
 
         if not isinstance(raw["rope_id"], bool):
             raise _err(path, "rope_id", f"true or false, got {raw['rope_id']!r}")
-        if raw["rope_id"] and (est != "pendulum" or not identifiable(crane_obj)):
-            raise _err(path, "rope_id", "needs the pendulum estimator and a single pendulum without a hoist joint "
-                       f"(estimator {est!r}, crane {crane!r})")
+        why = refusal(crane_obj, est) if raw["rope_id"] else ""
+        if why:
+            raise _err(path, "rope_id", why)
         base["rope_id"] = raw["rope_id"]
     base["estimator"] = est
     for section, keys in (("disturbances", DISTURBANCE_KEYS), ("sensors", SENSOR_KEYS), ("gust", GUST_KEYS)):

@@ -53,7 +53,8 @@ def _with(**changes):
     (dict(rope_id="yes"), "rope_id: true or false, got 'yes'"),
     (dict(rope_id=True), "rope_id: needs the pendulum estimator"),  # BASE runs on the truth
     (dict(rope_id=True, estimator="pendulum", crane="industrial_overhead_5t"), "rope_id: needs the pendulum "
-     "estimator and a single pendulum without a hoist joint (estimator 'pendulum', crane 'industrial_overhead_5t')"),
+     "estimator (adaptive off) and a single-pendulum crane whose rope no hoist joint measures (crane "
+     "'industrial_overhead_5t': a hook block"),
 ])
 def test_a_bad_spec_exits_2_naming_the_key(tmp_path, capsys, changes, key):
     spec = _write(tmp_path, _with(**changes))

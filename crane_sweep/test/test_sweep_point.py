@@ -142,5 +142,6 @@ def test_rope_id_points_keep_the_ids_of_earlier_points_and_refuse_what_cannot_id
                       replace(ROPE_LONG, rope_id=True, crane="industrial_overhead_5t", distance=1.0),
                       replace(ROPE_LONG, rope_id="yes")])
     assert "rope_id: needs the pendulum estimator" in bad[0]["error"]
-    assert "single-pendulum crane without a hoist joint" in bad[1]["error"]
+    assert "single-pendulum crane whose rope no hoist joint measures (crane 'industrial_overhead_5t': a hook block" \
+        in bad[1]["error"]
     assert "rope_id: true or false" in bad[2]["error"]

@@ -56,14 +56,14 @@ class RopeIdSway(EstimatorSway):
     :class:`crane_estimator.rope_id.RopeFeed` after the filter took them (the EKF gets the identified rope), and a
     newly applied rope goes to ``controller.retune_rope`` (the node gives it at the next estimate: one step
     later than here at most). ``ropes`` lists (t, rope) as applied. Single-pendulum cranes without a hoist joint
-    only (:func:`crane_estimator.rope_id.identifiable`; ValueError otherwise)."""
+    only (:func:`crane_estimator.rope_id.refusal`'s reason as a ValueError otherwise)."""
 
     def __init__(self, crane, controller, method: str = "pendulum") -> None:
-        from crane_estimator.rope_id import RopeFeed, identifiable
+        from crane_estimator.rope_id import RopeFeed, refusal
 
-        if not identifiable(crane) or method != "pendulum":
-            raise ValueError(f"rope identification: a single-pendulum crane without a hoist joint and the pendulum "
-                             f"estimator only (crane {crane.name!r}, estimator {method!r})")
+        why = refusal(crane, method)
+        if why:
+            raise ValueError(f"rope identification: {why}")
         super().__init__(crane, method)
         self.feed, self.controller = RopeFeed(crane), controller
         self.ropes: list[tuple[float, float]] = []
