@@ -32,6 +32,16 @@ PROG = "demo"
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Ctrl-C exits 130 with a line, not a traceback: during the runs they stop their nodes first
+    (:class:`crane_bringup.run_scenario.RunsInterrupted`); during the report the bags written stay."""
+    try:
+        return _main(argv)
+    except KeyboardInterrupt:
+        print(f"{PROG}: interrupted (Ctrl-C) while writing the report", file=sys.stderr)
+        return 130
+
+
+def _main(argv: list[str] | None) -> int:
     ap = argparse.ArgumentParser(prog=PROG, description=__doc__.split("\n\n")[0])
     ap.add_argument("--scenario", default="demo", help="scenario name or file (default demo)")
     ap.add_argument("--out", default="bags/demo", help="folder for the bags and the report")
@@ -50,12 +60,17 @@ def main(argv: list[str] | None = None) -> int:
         sc = replace(sc, runs=sc.runs + [replace(r, name=f"{op.name}/{r.name}") for r in op.runs])
     out = ensure_dir(args.out, PROG)
     t0 = time.monotonic()
-    from .run_scenario import report_failures, run_all, summary
+    from .run_scenario import RunsInterrupted, report_failures, run_all, summary
 
     logs = Path(tempfile.mkdtemp(prefix="crane-demo-"))
     print(f"{PROG}: {sc.name}: {len(sc.runs)} runs through sim_node, planner_node, estimator_node, "
           f"controller_node and record, {args.jobs} at a time", file=sys.stderr, flush=True)
-    results = run_all(sc.runs, out, args.jobs, logs)
+    try:
+        results = run_all(sc.runs, out, args.jobs, logs)
+    except RunsInterrupted as exc:
+        print(f"{PROG}: interrupted (Ctrl-C): {len(exc.results)} of {len(sc.runs)} runs had ended; no report "
+              f"written; bags in {out}", file=sys.stderr)
+        return 130
     t_runs = time.monotonic() - t0
     failed = [r for r in results if not r["ok"]]
     report_failures(failed, PROG)

@@ -13,7 +13,8 @@ judged by the ground truth in its bag (the trolley's final position against the 
 ``position_tolerance``): *reached* or *missed*. A miss fails the run when it expects to reach (``expect:
 reach``, the default for feedback laws) and is reported as a metric otherwise (``expect: report``, the default
 for the open-loop ``feedforward`` baseline). Exit 0 when every run passes; 1 when one fails (a failed node is
-named with its log tail; the bags written so far stay readable); 2 for a bad scenario file or arguments.
+named with its log tail; the bags written so far stay readable); 2 for a bad scenario file or arguments; 130
+after Ctrl-C (the run in progress stops its nodes and closes its partial bag; no further run starts).
 """
 from __future__ import annotations
 
@@ -22,11 +23,12 @@ import json
 import math
 import os
 import shutil
+import signal
 import sys
 import tempfile
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from multiprocessing import get_context
+from multiprocessing import active_children, get_context
 from pathlib import Path
 
 from crane_description.cliutil import ensure_dir, fail, guard_pipe, positive_int
@@ -172,12 +174,22 @@ def _describe(r: dict) -> str:
     return r.get("verdict") or describe(r)
 
 
+class RunsInterrupted(Exception):
+    """Ctrl-C (SIGINT) during :func:`run_all`: the run in progress was stopped (its nodes stopped, its bag closed
+    by the recorder); ``results`` are the runs that had ended before."""
+
+    def __init__(self, results: list[dict]) -> None:
+        super().__init__(f"interrupted after {len(results)} runs")
+        self.results = results
+
+
 def run_all(runs: list[RunSpec], out: Path, jobs: int, log_root: Path, progress: bool = True,
             fault: tuple[float, str] | None = None, domains: list[int] | None = None) -> list[dict]:
     """Run ``runs`` (``jobs`` at a time, on ``domains`` or :func:`domain_base` + 0..jobs-1); returns the judged
     results (:func:`judge`) in the order of ``runs``. A failed node stops the campaign (runs not started are
-    missing from the list); refused, aborted and missed runs do not."""
-    from .runner import run_one
+    missing from the list); refused, aborted and missed runs do not. Ctrl-C raises :class:`RunsInterrupted` once
+    the runs in progress have stopped their nodes."""
+    from .runner import RunInterrupted, run_one
 
     base = domain_base()
     slots_domains = list(domains) if domains else [base + k for k in range(max(jobs, 1))]
@@ -194,38 +206,55 @@ def run_all(runs: list[RunSpec], out: Path, jobs: int, log_root: Path, progress:
             kw = {"kill_after_s": fault[0], "kill_node": fault[1]}
         args.append((spec, str(bag), slots_domains[i % max(jobs, 1)], str(log_root / spec.name), kw))
     if jobs <= 1:
-        for spec, bag, dom, logs, kw in args:
-            r = judge(run_one(spec, bag, dom, logs, **kw))
-            results.append(r)
-            if prog:
-                prog.update(_describe(r))
-            if r["outcome"] == "failed":
-                break
+        try:
+            for spec, bag, dom, logs, kw in args:
+                r = judge(run_one(spec, bag, dom, logs, **kw))  # a KeyboardInterrupt passes its cleanup
+                results.append(r)
+                if prog:
+                    prog.update(_describe(r))
+                if r["outcome"] == "failed":
+                    break
+        except (KeyboardInterrupt, RunInterrupted):
+            raise RunsInterrupted(results) from None
         return results
     # parallel: a slot per domain; a slot's next run starts when its previous one ended
+    order = {s.name: i for i, s in enumerate(runs)}
     ctx = get_context("spawn")
     with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
         pending = list(args)
         slots: dict = {}
-        failed = False
+        failed = interrupted = False
         while pending or slots:
-            while pending and len(slots) < jobs and not failed:
+            while pending and len(slots) < jobs and not (failed or interrupted):
                 spec, bag, _, logs, kw = pending.pop(0)
                 used = {d for d in slots.values()}
                 dom = next(d for d in slots_domains if d not in used)
                 slots[pool.submit(run_one, spec, bag, dom, logs, **kw)] = dom
-            if failed:
+            if failed or interrupted:
                 pending.clear()
             if not slots:
                 break
-            fut = next(as_completed(list(slots)))
+            try:
+                fut = next(as_completed(list(slots)))
+            except (KeyboardInterrupt, RunInterrupted):
+                # a terminal's Ctrl-C reaches the workers too; a SIGINT to this process alone does not: pass it on,
+                # by PID, and wait for their runs to stop their nodes
+                for child in active_children():
+                    os.kill(child.pid, signal.SIGINT)
+                pool.shutdown(wait=True, cancel_futures=True)
+                raise RunsInterrupted(sorted(results, key=lambda r: order[r["name"]])) from None
             slots.pop(fut)
-            r = judge(fut.result())
+            try:
+                r = judge(fut.result())
+            except RunInterrupted:  # the worker's run was interrupted (by the same Ctrl-C, or passed on to it)
+                interrupted = True
+                continue
             results.append(r)
             if prog:
                 prog.update(_describe(r))
             failed = failed or r["outcome"] == "failed"
-    order = {s.name: i for i, s in enumerate(runs)}
+    if interrupted:
+        raise RunsInterrupted(sorted(results, key=lambda r: order[r["name"]]))
     return sorted(results, key=lambda r: order[r["name"]])
 
 
@@ -265,7 +294,13 @@ def main(argv: list[str] | None = None) -> int:
     print(f"{PROG}: {sc.name}: {len(runs)} runs, {args.jobs} at a time, bags in {out}, logs in {logs}",
           file=sys.stderr, flush=True)
     t0 = time.monotonic()
-    results = run_all(runs, out, args.jobs, logs, fault=fault)
+    try:
+        results = run_all(runs, out, args.jobs, logs, fault=fault)
+    except RunsInterrupted as exc:
+        print(f"{PROG}: interrupted (Ctrl-C): {len(exc.results)} of {len(runs)} runs had ended; the runs in "
+              f"progress stopped their nodes and closed their partial bags; bags in {out}, logs in {logs}",
+              file=sys.stderr)
+        return 130
     wall = time.monotonic() - t0
     failed = [r for r in results if not r["ok"]]
     with guard_pipe():

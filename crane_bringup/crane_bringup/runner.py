@@ -7,9 +7,12 @@ drive_bridge (on a free 127.0.0.1 port) in place of sim_node, and estimator and 
 no goal: :func:`crane_bringup.operator_run.execute`."""
 from __future__ import annotations
 
+import contextlib
 import json
 import math
+import signal
 import sys
+import threading
 import time
 import traceback
 from dataclasses import asdict, dataclass, field
@@ -56,6 +59,8 @@ class RunResult:
 
 
 def _check(harness: Harness) -> None:
+    if _INTERRUPTED.is_set():
+        raise RunInterrupted("interrupted (SIGINT)")
     for p in harness.procs:
         if not p.alive() and not p.stopped_by_us:
             raise NodeFailure(p.name, f"exited with code {p.popen.returncode}", p.tail(30))
@@ -178,10 +183,45 @@ def _stamp_s(msg) -> float:
     return msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
 
 
+class RunInterrupted(BaseException):
+    """Ctrl-C (SIGINT) during :func:`run_one`. Raised from the runner's own wait loops (:func:`_check`), never
+    inside an rclpy callback, where pybind11 turns a KeyboardInterrupt into a TypeError (a Ctrl-C once showed as
+    "FAILED: TypeError: Unable to convert function return value"); not an Exception, so no handler of a run's
+    failures takes it for one."""
+
+
+_INTERRUPTED = threading.Event()
+
+
+@contextlib.contextmanager
+def _sigint_sets_a_flag():
+    """Inside, SIGINT only sets :data:`_INTERRUPTED` (main thread only: Python delivers signals there alone); a
+    second Ctrl-C while the nodes are being stopped cannot cut that short and leave them running."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    _INTERRUPTED.clear()
+    previous = signal.signal(signal.SIGINT, lambda signum, frame: _INTERRUPTED.set())
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
 def run_one(spec: RunSpec, bag_dir: str, domain: int, log_dir: str, startup_timeout_s: float = 90.0,
             kill_after_s: float | None = None, kill_node: str = "") -> dict:
-    """Run ``spec``; returns :meth:`RunResult.as_dict` (never raises). ``kill_after_s``/``kill_node``: a fault
-    injection for tests (SIGKILL that node this long after the move started)."""
+    """Run ``spec``; returns :meth:`RunResult.as_dict` (a failure is in the result, not raised; Ctrl-C raises
+    :class:`RunInterrupted` once the run's nodes are stopped and its bag closed). ``kill_after_s``/``kill_node``:
+    a fault injection for tests (SIGKILL that node this long after the move started)."""
+    with _sigint_sets_a_flag():
+        out = _run_one(spec, bag_dir, domain, log_dir, startup_timeout_s, kill_after_s, kill_node)
+    if _INTERRUPTED.is_set():
+        raise RunInterrupted(f"interrupted (SIGINT) during run {spec.name}")
+    return out
+
+
+def _run_one(spec: RunSpec, bag_dir: str, domain: int, log_dir: str, startup_timeout_s: float,
+             kill_after_s: float | None, kill_node: str) -> dict:
     t_start = time.monotonic()
     res = RunResult(spec.name, False, bag_dir, expect=spec.expect)
     harness = Harness(domain_id=domain, log_dir=Path(log_dir))
@@ -389,7 +429,6 @@ def _execute(spec: RunSpec, harness: Harness, ros, res: RunResult, startup_timeo
         if kill_after_s is not None and time.monotonic() - t_move > kill_after_s:
             victim = next(p for p in harness.procs if p.name == kill_node)
             import os
-            import signal
             os.killpg(victim.pid, signal.SIGKILL)
             kill_after_s = None
         _check(harness)

@@ -2,7 +2,7 @@
 controller_node, record) over DDS: every run completes, shaped moves leave at least 10x less residual sway than
 the unshaped trapezoid at the design rope, every bag opens with rosbags and the mcap library with matching
 counts and no lost lockstep state; a node killed mid-run is named, the runner exits non-zero and the partial bag
-is readable.
+is readable; Ctrl-C stops the run in progress cleanly and exits 130.
 
 estimator_node inside that stack (the zvd run): the estimated hook sway tracks state_truth within 0.2° RMS, the
 SwayEstimate stamps are strictly increasing, there is one estimate per lockstep step and no false IMU silence.
@@ -11,7 +11,11 @@ the still queued IMU samples (four per step), so silence was declared and out-of
 published, and the filter diverged (sway_x −9.5 rad reported valid)."""
 import json
 import math
+import os
+import signal
 import subprocess
+import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -125,6 +129,48 @@ def test_a_killed_node_is_named_and_the_partial_bag_is_readable(harness, tmp_pat
     info = bagio.bag_info(bag)
     assert info.counts.get("/crane/state_truth", 0) > 10
     load_run(bag)  # the partial run still loads for compare
+
+
+def _alive(pid: int) -> bool:
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().split(") ", 1)[1][0] != "Z"
+    except (FileNotFoundError, IndexError):
+        return False
+
+
+def test_ctrl_c_stops_the_run_in_progress_and_exits_130(harness, tmp_path):
+    """SIGINT to run_scenario's process group (a terminal's Ctrl-C) while the first run's loop steps: that run's
+    nodes are stopped, its partial bag is closed and loads, no further run starts, exit 130 with the reason and no
+    traceback (a KeyboardInterrupt inside an rclpy callback once surfaced as "FAILED: TypeError")."""
+    f = tmp_path / "accept.yaml"
+    f.write_text(SCENARIO)
+    logs = tmp_path / "logs"
+    proc = subprocess.Popen([str(CRANE), "run", "crane_bringup", "run_scenario", str(f), "--out", str(tmp_path / "bags"),
+                             "--logs", str(logs)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            env=harness.env({"CRANE_DOMAIN_BASE": str(harness.domain_id)}), cwd=str(ROOT),
+                            start_new_session=True,  # SIGINT at its default, as a terminal's job has it
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    try:
+        deadline = time.monotonic() + 120
+        sim_logs = []
+        while not any("stepping" in p.read_text() for p in sim_logs):
+            assert proc.poll() is None and time.monotonic() < deadline, proc.communicate()[1][-3000:]
+            time.sleep(0.1)
+            sim_logs = list((logs / "trapezoid").glob("sim_node*.log"))
+        nodes = [int(x) for x in Path(f"/proc/{proc.pid}/task/{proc.pid}/children").read_text().split()]
+        assert len(nodes) >= 5, nodes  # sim, planner, estimator, recorder, controller
+        os.killpg(proc.pid, signal.SIGINT)
+        _, err = proc.communicate(timeout=90)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+    assert proc.returncode == 130, err[-3000:]
+    assert "interrupted (Ctrl-C): 0 of 3 runs had ended" in err and "Traceback" not in err, err[-3000:]
+    assert not [pid for pid in nodes if _alive(pid)], "nodes left running after Ctrl-C"
+    assert not (tmp_path / "bags" / "zvd").exists()  # no further run started
+    info = bagio.bag_info(tmp_path / "bags" / "trapezoid")  # the partial bag, closed by the recorder
+    assert info.counts.get("/crane/state_truth", 0) > 0
+    load_run(tmp_path / "bags" / "trapezoid")
 
 
 def test_replaying_imu_and_joints_into_a_fresh_estimator_reproduces_the_estimates(harness, ros, scenario_run):
