@@ -25,7 +25,7 @@ with quiet_interrupt():  # Ctrl-C while the imports load: exit 130 without a tra
     import math
     import sys
 
-    from crane_description.cliutil import ensure_dir, ensure_parent, fail, guard_pipe
+    from crane_description.cliutil import ensure_dir, ensure_parent, fail, guard_pipe, interrupt_exits_130
 
     from .report import COMMAND_UNITS, csv_text, json_text, text_table
     from .bagio import bag_info
@@ -145,15 +145,8 @@ def release_rows(members: list[Run], label: str) -> list[dict]:
     return rows
 
 
+@interrupt_exits_130(PROG)
 def main(argv: list[str] | None = None) -> int:
-    try:
-        return _main(argv)
-    except KeyboardInterrupt:
-        print(f"{PROG}: interrupted", file=sys.stderr)
-        return 130
-
-
-def _main(argv: list[str] | None) -> int:
     ap = argparse.ArgumentParser(prog=PROG, description=__doc__.split("\n\n")[0])
     ap.add_argument("bags", nargs="+", help="bag directories (rosbag2 with metadata.yaml + .mcap) or .mcap files")
     ap.add_argument("--crane", help="crane of bags without run information (e.g. hoang_lab)")

@@ -24,24 +24,17 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-from crane_description.cliutil import ensure_dir, fail, guard_pipe, positive_int
+from crane_description.cliutil import ensure_dir, fail, guard_pipe, interrupt_exits_130, positive_int
 
 from .scenario import Scenario, scenario_or_exit
 
 PROG = "demo"
 
 
+@interrupt_exits_130(PROG, "interrupted (Ctrl-C) while writing the report")
 def main(argv: list[str] | None = None) -> int:
-    """Ctrl-C exits 130 with a line, not a traceback: during the runs they stop their nodes first
-    (:class:`crane_bringup.run_scenario.RunsInterrupted`); during the report the bags written stay."""
-    try:
-        return _main(argv)
-    except KeyboardInterrupt:
-        print(f"{PROG}: interrupted (Ctrl-C) while writing the report", file=sys.stderr)
-        return 130
-
-
-def _main(argv: list[str] | None) -> int:
+    """Ctrl-C during the runs: they stop their nodes first (:class:`crane_bringup.run_scenario.RunsInterrupted`);
+    during the report the bags written stay."""
     ap = argparse.ArgumentParser(prog=PROG, description=__doc__.split("\n\n")[0])
     ap.add_argument("--scenario", default="demo", help="scenario name or file (default demo)")
     ap.add_argument("--out", default="bags/demo", help="folder for the bags and the report")

@@ -11,18 +11,12 @@ import dataclasses
 import json
 import sys
 
-from .cliutil import guard_pipe
+from .cliutil import guard_pipe, interrupt_exits_130
 from .loader import CraneConfigError, available, load, load_file, problems
 
 
+@interrupt_exits_130("cranes", message=None)
 def main(argv: list[str] | None = None) -> int:
-    try:
-        return _main(argv)
-    except KeyboardInterrupt:
-        return 130
-
-
-def _main(argv: list[str] | None) -> int:
     parser = argparse.ArgumentParser(prog="cranes", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="cmd")
     show = sub.add_parser("show", help="print one crane as JSON")

@@ -1,12 +1,13 @@
-"""Small helpers every command-line tool shares: exit 2 with a reason, output folders, closed pipes."""
+"""Small helpers every command-line tool shares: exit 2 with a reason, output folders, closed pipes, Ctrl-C."""
 from __future__ import annotations
 
 import argparse
 import contextlib
+import functools
 import os
 import sys
 from pathlib import Path
-from typing import Iterator, NoReturn
+from typing import Callable, Iterator, NoReturn
 
 
 def fail(message: str, prog: str | None = None) -> NoReturn:
@@ -58,3 +59,19 @@ def guard_pipe() -> Iterator[None]:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())  # Python flushes stdout again at exit
         raise SystemExit(0) from None
+
+
+def interrupt_exits_130(prog: str, message: str | None = "interrupted") -> Callable:
+    """Decorator for a tool's ``main(argv)``: Ctrl-C (KeyboardInterrupt) prints ``PROG: message`` on stderr (none
+    when ``message`` is None) and returns 130, the shell's code for SIGINT, instead of a traceback."""
+    def wrap(main: Callable[[list[str] | None], int]) -> Callable[[list[str] | None], int]:
+        @functools.wraps(main)
+        def run(argv: list[str] | None = None) -> int:
+            try:
+                return main(argv)
+            except KeyboardInterrupt:
+                if message is not None:
+                    print(f"{prog}: {message}", file=sys.stderr)
+                return 130
+        return run
+    return wrap

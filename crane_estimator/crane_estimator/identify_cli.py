@@ -16,7 +16,7 @@ with quiet_interrupt():  # Ctrl-C while the imports load: exit 130 without a tra
     import math
     import sys
 
-    from crane_description.cliutil import ensure_parent, fail, guard_pipe
+    from crane_description.cliutil import ensure_parent, fail, guard_pipe, interrupt_exits_130
 
     from .bags import read_bag
     from .identify import IdentificationError, IdentificationRefused, advice, identify, recommend
@@ -56,15 +56,8 @@ def _plot(path, ident) -> None:
     plt.close(fig)
 
 
+@interrupt_exits_130(PROG)
 def main(argv: list[str] | None = None) -> int:
-    try:
-        return _main(argv)
-    except KeyboardInterrupt:
-        print(f"{PROG}: interrupted", file=sys.stderr)
-        return 130
-
-
-def _main(argv: list[str] | None) -> int:
     ap = argparse.ArgumentParser(prog=PROG, description=__doc__.split("\n\n")[0])
     ap.add_argument("bag", help="rosbag2 folder (MCAP or sqlite3)")
     ap.add_argument("--plot", help="write the PSD with the identified peaks to this PNG")
