@@ -208,7 +208,7 @@ def run_all(runs: list[RunSpec], out: Path, jobs: int, log_root: Path, progress:
     if jobs <= 1:
         try:
             for spec, bag, dom, logs, kw in args:
-                r = judge(run_one(spec, bag, dom, logs, **kw))  # a KeyboardInterrupt passes its cleanup
+                r = judge(run_one(spec, bag, dom, logs, **kw))  # RunInterrupted after its cleanup
                 results.append(r)
                 if prog:
                     prog.update(_describe(r))
@@ -219,6 +219,9 @@ def run_all(runs: list[RunSpec], out: Path, jobs: int, log_root: Path, progress:
         return results
     # parallel: a slot per domain; a slot's next run starts when its previous one ended
     order = {s.name: i for i, s in enumerate(runs)}
+
+    def in_order() -> list[dict]:
+        return sorted(results, key=lambda r: order[r["name"]])
     ctx = get_context("spawn")
     with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
         pending = list(args)
@@ -242,7 +245,7 @@ def run_all(runs: list[RunSpec], out: Path, jobs: int, log_root: Path, progress:
                 for child in active_children():
                     os.kill(child.pid, signal.SIGINT)
                 pool.shutdown(wait=True, cancel_futures=True)
-                raise RunsInterrupted(sorted(results, key=lambda r: order[r["name"]])) from None
+                raise RunsInterrupted(in_order()) from None
             slots.pop(fut)
             try:
                 r = judge(fut.result())
@@ -254,8 +257,8 @@ def run_all(runs: list[RunSpec], out: Path, jobs: int, log_root: Path, progress:
                 prog.update(_describe(r))
             failed = failed or r["outcome"] == "failed"
     if interrupted:
-        raise RunsInterrupted(sorted(results, key=lambda r: order[r["name"]]))
-    return sorted(results, key=lambda r: order[r["name"]])
+        raise RunsInterrupted(in_order())
+    return in_order()
 
 
 def report_failures(failed: list[dict], prog: str) -> None:

@@ -29,7 +29,6 @@ import threading
 import time
 
 
-
 class GoalStatus:
     """action_msgs/msg/GoalStatus STATUS_* (the values of the action protocol; kept here so this package needs
     no action_msgs dependency of its own)."""

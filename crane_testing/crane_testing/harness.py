@@ -243,8 +243,8 @@ class RosProbe:
 
         os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
         self.context = Context()
-        # no rclpy signal handlers: they took Ctrl-C from the process hosting the probe (run_scenario ran on through
-        # every run); Python's KeyboardInterrupt reaches the caller, whose cleanup stops the nodes
+        # no rclpy signal handlers: the process hosting the probe handles Ctrl-C itself (run_one's SIGINT flag,
+        # pytest's KeyboardInterrupt) and still needs the probe's context while its cleanup stops the nodes
         rclpy.init(context=self.context, domain_id=domain_id, signal_handler_options=SignalHandlerOptions.NO)
         self.node = rclpy.create_node(name, context=self.context)
         self.executor = SingleThreadedExecutor(context=self.context)
