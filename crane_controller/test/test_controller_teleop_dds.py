@@ -60,10 +60,12 @@ def test_keys_become_joy_and_quit_releases(harness, ros):
         assert list(last.axes) == [0.5, 0.25, 0.0] and list(last.buttons) == [1, 1, 0], last
         assert sum(m.buttons[2] for m in joy[n:]) == 1
         stamps = [m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for m in joy]
-        gaps = [b - a for a, b in zip(stamps, stamps[1:])]
-        # rate_hz 50 took effect and is never exceeded: the shortest gap is one 20 ms period (the default 20 Hz
-        # would give >= 50 ms); a loaded machine makes some gaps longer, not shorter - the mean is not asserted
-        assert 0.8 * 0.02 <= min(gaps) < 0.04, sorted(gaps)[:5]
+        # the teleop publishes on a 20 ms grid (a tick late by d < one period keeps the grid, so the next gap is
+        # period - d; later than that, the grid restarts): any two consecutive gaps add up to >= one period. rate_hz
+        # 50 took effect and is never exceeded: the shortest such pair is in [20, 50) ms (the default 20 Hz gives
+        # >= 50 ms); a loaded machine makes pairs longer, not shorter - the mean rate is not asserted
+        pairs = sorted(b - a for a, b in zip(stamps, stamps[2:]))
+        assert 0.9 * 0.02 <= pairs[0] < 0.05, pairs[:5]
         os.write(master, b"q")
         assert proc.wait(timeout=20) == 0
         ros.spin_for(0.3)
