@@ -1,7 +1,8 @@
 """The ./crane workspace tool's contract: run errors exit 2 with the valid choices."""
+import os
 import subprocess
 
-from crane_testing.harness import CRANE
+from crane_testing.harness import CRANE, run_tool
 
 
 def _run(*args):
@@ -30,3 +31,11 @@ def test_run_without_arguments_is_usage_error():
 def test_tool_exports_localhost_discovery():
     r = _run("shell", "-c", "echo $ROS_AUTOMATIC_DISCOVERY_RANGE")
     assert r.returncode == 0 and r.stdout.strip().splitlines()[-1] == "LOCALHOST"
+
+
+def test_bad_test_settings_exit_2_before_anything_runs():
+    # run_tool: if a check ever went missing, the timeout would stop the nested suite with SIGINT, not orphan it
+    for var, value, says in [("CRANE_TEST_WORKERS", "two", "must be a whole number of workers, got 'two'"),
+                             ("CRANE_TEST_OVERLAP", "yes", "CRANE_TEST_OVERLAP must be 0 or 1, got 'yes'")]:
+        r = run_tool([str(CRANE), "test"], timeout_s=60, env={**os.environ, var: value})
+        assert r.returncode == 2 and says in r.stderr, r.stderr[-2000:]

@@ -23,7 +23,7 @@ import pytest
 pytest.importorskip("rclpy")
 
 from crane_bringup import bagio, msgdefs  # noqa: E402
-from crane_testing.harness import CRANE, ROOT, consecutive_domains, release_domain  # noqa: E402
+from crane_testing.harness import CRANE, ROOT, consecutive_domains, release_domain, run_tool  # noqa: E402
 from crane_bringup.run_metrics import estimator_error, metrics  # noqa: E402
 from crane_bringup.runs import load_run  # noqa: E402
 
@@ -45,9 +45,8 @@ def _run(harness, tmp_path, *extra, timeout=600, base=None):
     f = tmp_path / "accept.yaml"
     f.write_text(SCENARIO)
     env = harness.env({"CRANE_DOMAIN_BASE": str(harness.domain_id if base is None else base)})
-    return subprocess.run([str(CRANE), "run", "crane_bringup", "run_scenario", str(f), "--out",
-                           str(tmp_path / "bags"), "--json", *extra], capture_output=True, text=True,
-                          timeout=timeout, env=env, cwd=str(ROOT))
+    return run_tool([str(CRANE), "run", "crane_bringup", "run_scenario", str(f), "--out", str(tmp_path / "bags"),
+                     "--json", *extra], timeout_s=timeout, env=env, cwd=ROOT)
 
 
 @pytest.fixture(scope="module")

@@ -2,14 +2,13 @@
 ends about 20 mm past the goal (measured); asked to reach (``expect: reach``), ``run_scenario`` says it missed,
 with the final error the bag's ground truth shows, and exits 1 — where it used to print "1/1 runs succeeded"."""
 import json
-import subprocess
 
 import numpy as np
 import pytest
 
 pytest.importorskip("rclpy")
 
-from crane_testing.harness import CRANE, ROOT  # noqa: E402
+from crane_testing.harness import CRANE, ROOT, run_tool  # noqa: E402
 from crane_bringup.run_metrics import final_time, move_spec  # noqa: E402
 from crane_bringup.runs import load_run  # noqa: E402
 
@@ -30,8 +29,8 @@ def test_a_missed_goal_fails_the_run_with_the_truths_final_error(harness, tmp_pa
     f = tmp_path / "verdict.yaml"
     f.write_text(SCENARIO)
     env = harness.env({"CRANE_DOMAIN_BASE": str(harness.domain_id)})
-    out = subprocess.run([str(CRANE), "run", "crane_bringup", "run_scenario", str(f), "--out", str(tmp_path / "bags"),
-                          "--json"], capture_output=True, text=True, timeout=400, env=env, cwd=str(ROOT))
+    out = run_tool([str(CRANE), "run", "crane_bringup", "run_scenario", str(f), "--out", str(tmp_path / "bags"),
+                    "--json"], timeout_s=400, env=env, cwd=ROOT)
     assert out.returncode == 1, out.stderr[-3000:]
     doc = json.loads(out.stdout[out.stdout.index("{\n"):])  # strict JSON (no NaN) after any build output
     run = doc["runs"][0]

@@ -6,12 +6,13 @@ stays small. Bounds are sim-time/truth quantities only; wall timeouts are genero
 never wrong). The runner is crane_bringup's (a subprocess: crane_bringup depends on this package)."""
 import json
 import os
-import subprocess
 from pathlib import Path
 
 import pytest
 
 pytest.importorskip("rclpy")
+
+from crane_testing.harness import run_tool  # noqa: E402
 
 pytestmark = [pytest.mark.dds, pytest.mark.alone]  # nodes on the wall clock: with nothing beside them
 CRANE = Path(__file__).resolve().parents[2] / "crane"
@@ -33,9 +34,8 @@ def test_zvd_with_feedback_through_the_bridge_reaches_the_goal_on_the_truth(tmp_
     f = tmp_path / "bridge_loop.yaml"
     f.write_text(SCENARIO)
     env = {**os.environ, "CRANE_DOMAIN_BASE": str(harness.domain_id)}  # the module's own domain
-    out = subprocess.run([str(CRANE), "run", "crane_bringup", "run_scenario", str(f), "--out", str(tmp_path / "bags"),
-                          "--logs", str(tmp_path / "logs"), "--json"], capture_output=True, text=True, timeout=220,
-                         env=env, cwd=CRANE.parent)
+    out = run_tool([str(CRANE), "run", "crane_bringup", "run_scenario", str(f), "--out", str(tmp_path / "bags"),
+                    "--logs", str(tmp_path / "logs"), "--json"], timeout_s=220, env=env, cwd=CRANE.parent)
     assert out.returncode == 0, f"{out.stderr[-3000:]}"
     run = json.loads(out.stdout)["runs"][0]
     assert run["name"] == "zvd+partial_state-modbus" and run["outcome"] == "reached", run["verdict"]

@@ -24,6 +24,27 @@ ROOT = Path(__file__).resolve().parents[2]
 CRANE = ROOT / "crane"
 
 
+def run_tool(argv: list[str], *, timeout_s: float, env: dict[str, str] | None = None, cwd: str | Path | None = None,
+             stop_wait_s: float = 60.0) -> subprocess.CompletedProcess:
+    """``subprocess.run(argv, capture_output=True, text=True, timeout=timeout_s)`` for a tool that starts nodes
+    of its own (``run_scenario``): on a timeout, a pytest-timeout or a Ctrl-C of the test, the tool gets SIGINT
+    and up to ``stop_wait_s`` to stop its nodes and close its bag before it is killed, and the exception goes
+    on. (``subprocess.run`` kills it at once, which leaves its nodes running in their own sessions.)"""
+    proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, stdin=subprocess.DEVNULL,
+                            text=True, env=env, cwd=None if cwd is None else str(cwd))
+    try:
+        out, err = proc.communicate(timeout=timeout_s)
+    except BaseException:
+        proc.send_signal(signal.SIGINT)
+        try:
+            proc.communicate(timeout=stop_wait_s)
+        except BaseException:
+            proc.kill()
+            proc.communicate()
+        raise
+    return subprocess.CompletedProcess(argv, proc.returncode, out, err)
+
+
 _DOMAIN_LOCKS: dict[int, Any] = {}
 
 
