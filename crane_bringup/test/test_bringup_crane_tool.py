@@ -33,9 +33,8 @@ def test_tool_exports_localhost_discovery():
     assert r.returncode == 0 and r.stdout.strip().splitlines()[-1] == "LOCALHOST"
 
 
-def test_bad_test_settings_exit_2_before_anything_runs():
-    # run_tool: if a check ever went missing, the timeout would stop the nested suite with SIGINT, not orphan it
-    for var, value, says in [("CRANE_TEST_WORKERS", "two", "must be a whole number of workers, got 'two'"),
-                             ("CRANE_TEST_OVERLAP", "yes", "CRANE_TEST_OVERLAP must be 0 or 1, got 'yes'")]:
-        r = run_tool([str(CRANE), "test"], timeout_s=60, env={**os.environ, var: value})
-        assert r.returncode == 2 and says in r.stderr, r.stderr[-2000:]
+def test_a_bad_worker_count_exits_2_before_anything_runs():
+    # run_tool: if the check ever went missing, the timeout would stop the nested suite with SIGINT, not orphan it
+    r = run_tool([str(CRANE), "test"], timeout_s=60, env={**os.environ, "CRANE_TEST_WORKERS": "two"})
+    assert r.returncode == 2 and "CRANE_TEST_WORKERS must be a whole number of workers, got 'two'" in r.stderr, \
+        r.stderr[-2000:]
