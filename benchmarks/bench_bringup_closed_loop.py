@@ -1,6 +1,7 @@
 """Benchmark: closed-loop lockstep speed through the four nodes (sim_node, planner_node, estimator_node,
 controller_node) plus the recorder — one scenario run, sim seconds per wall second of the executed move, and the
-wall time of the whole run (process start-up, planning, recording, shutdown).
+wall time of the whole run (process start-up, planning, recording, shutdown), and the CPU the runner itself (this
+process: its probe's readers, the run's bookkeeping) spent on it.
 
     ./crane shell -c "python benchmarks/bench_bringup_closed_loop.py [--scenario demo] [--run zvd] [--period 0.04]
                       [--controller partial_state]"
@@ -9,6 +10,7 @@ Never fails on timing.
 """
 import argparse
 import tempfile
+import time
 from dataclasses import replace
 from pathlib import Path
 
@@ -31,7 +33,9 @@ def main() -> None:
     if args.controller:
         spec = replace(spec, controller=args.controller)
     tmp = Path(tempfile.mkdtemp(prefix="bench-loop-"))
+    cpu0 = time.process_time()
     r = run_one(spec, str(tmp / "bag"), domain_for("bench_bringup_closed_loop"), str(tmp / "logs"))
+    runner_cpu = time.process_time() - cpu0  # this process is the runner (its probe, the run's bookkeeping)
     if not r["ok"]:
         print(f"run failed: {r['message']}\n{r['log_tail']}")
         return
@@ -41,7 +45,7 @@ def main() -> None:
     loop_wall = r["loop_wall_s"]
     print(f"{spec.name} ({spec.controller}) at {spec.control_period * 1000:g} ms: {sim_s:.1f} sim s of closed loop in {loop_wall:.1f} "
           f"wall s = {sim_s / loop_wall:.2f}x real time; whole run {r['wall_s']:.1f} s wall "
-          f"(start-up, plan, record, stop)")
+          f"(start-up, plan, record, stop); the runner's own CPU {runner_cpu:.2f} s")
 
 
 if __name__ == "__main__":
