@@ -16,12 +16,17 @@ with the cmd stamped the same, once the estimator's estimate of that step is in 
 the watchdog is sim time (t_k − estimate stamp). ``mode:=realtime`` steps on a wall-clock timer with the newest
 estimate; both ages are wall time. A joint_states stamp older than the newest seen is a sim reset: the
 controller restarts (a running goal is aborted with cause TIME_JUMP).
+
+Nothing is imported inside the loop: scipy.linalg (the reference's sway prediction at every goal, the manual
+mode's discrete model, the LQR design) is loaded with this module. Imported lazily at the first goal it held
+the move's first step ~250 ms (a bag's receive times: that step's cmd came 248 ms after its estimate).
 """
 from __future__ import annotations
 
 import math
 import time
 
+import scipy.linalg  # noqa: F401 - loaded before the loop runs, not inside it (module docstring)
 from crane_description import load
 from crane_description.cdr import Codec
 from crane_description.ros_common import NS, Timeline, diagnostics, stamp_ns, to_stamp, wall_timer
