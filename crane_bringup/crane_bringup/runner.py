@@ -81,17 +81,13 @@ def wait_recorder(ros, harness, spec: RunSpec, startup_timeout_s: float):
     return next(p for p in harness.procs if p.name == "record")
 
 
-def _wait(ros, harness: Harness, pred, timeout_s: float, what: str, node: str, pause_s: float = 0.0) -> None:
-    """Spin until ``pred()``; ``pause_s`` between callbacks where only the newest message matters (a reader of
-    depth 1 then takes at most one per pause instead of every one of a fast lockstep loop)."""
+def _wait(ros, harness: Harness, pred, timeout_s: float, what: str, node: str) -> None:
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
         _check(harness)
         if pred():
             return
         ros.executor.spin_once(timeout_sec=0.05)
-        if pause_s:
-            time.sleep(pause_s)
     if pred():
         return
     raise _timed_out(harness, node, f"timed out after {timeout_s:.0f} s waiting for {what}")
@@ -305,14 +301,9 @@ def _execute(spec: RunSpec, harness: Harness, ros, res: RunResult, startup_timeo
     from crane_msgs.msg import ControllerStatus, SwayEstimate
     from crane_msgs.srv import PlanMove
 
-    # The runner's readers take only what it needs, and only while it needs it: every message taken costs this
-    # process ~1 ms of CPU beside a lockstep loop running ~10x real time (it took ~2,700 per run, ~4 s of CPU, when
-    # it read every joint_states, status and estimate to the end). joint_states: the newest only (depth 1,
-    # latched), and none while the move runs; the estimate until one is valid; the status until the first
-    # TRACKING (then only if the goal response was lost)
-    latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    latched = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
     plant = "drive_bridge" if spec.plant == "modbus" else "sim_node"  # the node that publishes joint_states
-    joints = _Newest(ros.node, JointState, "/crane/joint_states", latched)
+    joints = ros.collect(JointState, "/crane/joint_states", latched)
     first_tracking: list[float] = []  # sim time of the controller's first TRACKING step (the plan's t = 0)
     last_status: list = []  # the newest ControllerStatus
 
@@ -320,16 +311,16 @@ def _execute(spec: RunSpec, harness: Harness, ros, res: RunResult, startup_timeo
         if not first_tracking and msg.state == ControllerStatus.STATE_TRACKING:
             first_tracking.append(_stamp_s(msg))
         last_status[:] = [msg]
-    status_sub = ros.node.create_subscription(ControllerStatus, "/crane/controller/status", on_status, 50)
+    ros.node.create_subscription(ControllerStatus, "/crane/controller/status", on_status, 50)
     estimate_valid: list[bool] = []
 
     def on_sway(msg) -> None:
         if msg.valid and not estimate_valid:
             estimate_valid.append(True)
-    sway_sub = ros.node.create_subscription(SwayEstimate, "/crane/sway", on_sway, 50)
+    ros.node.create_subscription(SwayEstimate, "/crane/sway", on_sway, 50)
     plan_client = ros.node.create_client(PlanMove, "/crane/plan_move")
     action = ActionClient(ros.node, ExecuteMove, "/crane/execute_move")
-    _wait(ros, harness, lambda: joints.last is not None, startup_timeout_s, "joint_states", plant)
+    _wait(ros, harness, lambda: bool(joints), startup_timeout_s, "joint_states", plant)
     if spec.estimator != "none":
         _wait(ros, harness, lambda: ros.node.count_publishers("/crane/sway") > 0, startup_timeout_s,
               "its sway publisher", "estimator_node")
@@ -338,7 +329,7 @@ def _execute(spec: RunSpec, harness: Harness, ros, res: RunResult, startup_timeo
     # the resting state, and the move starts a short, load-independent time after t = 0 (the controller's
     # start-up), so disturbances given in sim time (a gust "during the move") meet the move where intended
     _wait(ros, harness, plan_client.service_is_ready, startup_timeout_s, "the plan_move service", "planner_node")
-    start = float(joints.last.position[list(joints.last.name).index("trolley")])
+    start = float(joints[-1].position[list(joints[-1].name).index("trolley")])
     m = spec.move
     goal = m.goal if m.goal is not None else start + m.distance
     design, _ = stack.rope_length(spec)
@@ -346,7 +337,7 @@ def _execute(spec: RunSpec, harness: Harness, ros, res: RunResult, startup_timeo
                            rope_length=design, sample_period=spec.control_period,
                            max_velocity=m.max_velocity, max_acceleration=m.max_acceleration)
     if m.bridge_distance is not None:
-        bstart = float(joints.last.position[list(joints.last.name).index("bridge")])
+        bstart = float(joints[-1].position[list(joints[-1].name).index("bridge")])
         req.move_bridge, req.goal_bridge, req.start_bridge = True, bstart + m.bridge_distance, bstart
     if m.hoist_to is not None:
         req.hoist, req.goal_rope_length = True, m.hoist_to
@@ -379,7 +370,6 @@ def _execute(spec: RunSpec, harness: Harness, ros, res: RunResult, startup_timeo
         # disturbance given in sim time meets every run's move at the same phase
         _wait(ros, harness, lambda: bool(estimate_valid), startup_timeout_s, "a valid sway estimate",
               "estimator_node")
-    ros.node.destroy_subscription(sway_sub)
     goal_msg = ExecuteMove.Goal(trajectory=plan.trajectory, position_tolerance=m.position_tolerance)
     goal_msg.reference.method = plan.method
     goal_msg.reference.trajectory = plan.trajectory
@@ -420,7 +410,7 @@ def _execute(spec: RunSpec, harness: Harness, ros, res: RunResult, startup_timeo
         res.log_tail = next(p for p in harness.procs if p.name == "controller_node").tail(30)
         raise GoalRefused(f"controller_node refused execute_move 40 times, last: {last}")
     t_move = time.monotonic()
-    t_accept_sim = _stamp_s(joints.last)
+    t_accept_sim = _stamp_s(joints[-1])
     # the plan's t = 0 is the controller's first TRACKING step: the probe's newest joint_states at acceptance
     # can lag it (the lockstep loop keeps holding while the action handshake runs), which would start the
     # residual window before the plan ends
@@ -429,15 +419,12 @@ def _execute(spec: RunSpec, harness: Harness, ros, res: RunResult, startup_timeo
         _check(harness)
         ros.executor.spin_once(timeout_sec=0.05)
     info["move_start"] = first_tracking[0] if first_tracking else t_accept_sim
-    joints.unsubscribe()  # read again, the newest, once the move has ended
     _set_run_info(ros, harness, info, startup_timeout_s)
     wall_budget = 60.0 + 10.0 * (plan.duration + extra)
     if rf is None:  # the goal response was lost; the move runs (see above)
         print(f"run_scenario: {spec.name}: execute_move's goal response was lost (DDS); the outcome is taken "
               f"from controller/status", file=sys.stderr, flush=True)
         rf = _StatusOutcome(last_status, ControllerStatus)
-    else:
-        ros.node.destroy_subscription(status_sub)
     while not rf.done():
         if kill_after_s is not None and time.monotonic() - t_move > kill_after_s:
             victim = next(p for p in harness.procs if p.name == kill_node)
@@ -450,8 +437,6 @@ def _execute(spec: RunSpec, harness: Harness, ros, res: RunResult, startup_timeo
             raise NodeFailure("controller_node", f"no execute_move result within {wall_budget:.0f} s",
                               next(p for p in harness.procs if p.name == "controller_node").tail(30))
     r = rf.result().result
-    joints.subscribe()
-    _wait(ros, harness, lambda: joints.last is not None, 60.0, "joint_states after the move", plant)
     status = action_status(r.success, r.message)
     res.action = {"status": status, "success": r.success, "message": r.message,
                   "final_position_error": r.final_position_error, "residual_sway": r.residual_sway,
@@ -462,39 +447,16 @@ def _execute(spec: RunSpec, harness: Harness, ros, res: RunResult, startup_timeo
         _, actual = stack.rope_length(spec)
         from crane_description.physics import pendulum_period
         t_needed = max(t_accept_sim, info["move_start"]) + plan.duration + 3.0 * pendulum_period(actual) * 1.1 + 0.5
-        _wait(ros, harness, lambda: _stamp_s(joints.last) >= t_needed, wall_budget,
-              f"sim time {t_needed:.1f} s (the residual window)", plant, pause_s=0.02)
+        _wait(ros, harness, lambda: _stamp_s(joints[-1]) >= t_needed, wall_budget,
+              f"sim time {t_needed:.1f} s (the residual window)", plant)
     res.loop_wall_s = time.monotonic() - t_move
-    res.sim_s = _stamp_s(joints.last) - t_accept_sim
+    res.sim_s = _stamp_s(joints[-1]) - t_accept_sim
     res.ok = True
     res.message = r.message
     _check(harness)
     ros.spin_for(0.3)  # the last messages reach the recorder
     if not rec.alive():
         raise NodeFailure("record", f"exited with code {rec.popen.returncode}", rec.tail(30))
-
-
-class _Newest:
-    """The newest message of a topic (``.last``; None before the first), on a reader that can be dropped and
-    made again: with a latched (transient local) QoS the new reader gets the writer's newest at once."""
-
-    def __init__(self, node, msg_type, topic: str, qos) -> None:
-        self._node, self._args, self._sub = node, (msg_type, topic, self._take, qos), None
-        self.last = None
-        self.subscribe()
-
-    def _take(self, msg) -> None:
-        self.last = msg
-
-    def subscribe(self) -> None:
-        if self._sub is None:
-            self.last = None
-            self._sub = self._node.create_subscription(*self._args)
-
-    def unsubscribe(self) -> None:
-        if self._sub is not None:
-            self._node.destroy_subscription(self._sub)
-            self._sub = None
 
 
 class _StatusOutcome:
