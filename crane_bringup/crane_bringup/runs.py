@@ -97,7 +97,13 @@ def load_run(path: str | os.PathLike) -> Run:
     truth_s = _series(truth, TRUTH_FIELDS)
     keep = np.concatenate([[True], np.diff(truth_s.t) > 0])
     truth_s = Series(truth_s.t[keep], {k: v[keep] for k, v in truth_s.values.items()})
-    if "move_start" not in info and tracking:
-        info["move_start"] = min(tracking)  # the controller's first tracking step
+    if tracking and "session_end" not in info:
+        # the plan's t = 0 is the controller's first TRACKING step, taken from the bag's statuses (recorded
+        # without loss) over the run info's: run_scenario writes there what its own probe saw, and a starved probe
+        # drops statuses (a clean-clone CI verdict judged a container_gantry move from a first TRACKING
+        # 0.76 s late, at another phase of its sway: MISSED at -8.4 mm, where the right time gives -2.0 mm). Operator sessions keep their script start
+        if "move_start" in info and abs(info["move_start"] - min(tracking)) > 1e-9:
+            info["move_start_probe"] = info["move_start"]
+        info["move_start"] = min(tracking)
     return Run(path, info, truth_s, _series(sway, SWAY_FIELDS + ("valid",)) if sway else None,
                _series(cmd, CMD_FIELDS) if cmd else None, mode, ref, has_load, meta.counts, meta.complete)
