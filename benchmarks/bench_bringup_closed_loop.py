@@ -26,7 +26,9 @@ from crane_bringup.scenario import load_scenario
 
 def step_walls_ms(bag: Path, t_from: float) -> tuple[np.ndarray, np.ndarray]:
     """(sim time [s], wall time to the next step [ms]) per lockstep step from ``t_from`` on: the recorder's
-    receive times of joint_states (each stamp once), blurred by the recorder's own latency (~1 ms)."""
+    receive times of joint_states (each stamp once), blurred by the recorder's own latency: ~1 ms on a quiet
+    machine, but a starved recorder (or a sample DDS repairs) shows up as one long step here (1.57 s once at 15 %
+    host steal, while the cmds of the same steps had reached it in time)."""
     first: dict[int, int] = {}
     for m in bagio.iter_messages(bag, ["/crane/joint_states"]):
         s = msgdefs.deserialize(m.data, m.msgtype)
