@@ -49,6 +49,9 @@ class GoalRunner:
         if core.state == MANUAL:
             return ("manual operation active (MANUAL): the operator drives the crane; release the deadman and send "
                     "the goal once the controller is IDLE")
+        if core.state == STOPPING and self.handle is None and not goal.preempt:  # no goal of ours: a stop, not a move
+            return (f"a controlled stop is running (STOPPING: {core.message or 'stop requested'}); send the goal once "
+                    "the controller is IDLE")
         if (self.handle is not None or core.state in (TRACKING, STOPPING)) and not goal.preempt:
             return "a move is active (send the goal with preempt: true to replace it)"
         if core.needs_sway and not n.sway_ready():
