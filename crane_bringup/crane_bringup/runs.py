@@ -100,10 +100,12 @@ def load_run(path: str | os.PathLike) -> Run:
     if tracking and "session_end" not in info:
         # the plan's t = 0 is the controller's first TRACKING step, taken from the bag's statuses (recorded
         # without loss) over the run info's: run_scenario writes there what its own probe saw, and a starved probe
-        # drops statuses (a clean-clone CI verdict judged a container_gantry move from a first TRACKING
-        # 0.76 s late, at another phase of its sway: MISSED at -8.4 mm, where the right time gives -2.0 mm). Operator sessions keep their script start
-        if "move_start" in info and abs(info["move_start"] - min(tracking)) > 1e-9:
+        # drops statuses (a clean-clone CI verdict judged a container_gantry move from a first TRACKING 0.76 s
+        # late, at another phase of its sway: MISSED at -8.4 mm, where the right time gives -2.0 mm). Operator
+        # sessions keep their script start
+        first = min(tracking)
+        if "move_start" in info and abs(info["move_start"] - first) > 1e-9:
             info["move_start_probe"] = info["move_start"]
-        info["move_start"] = min(tracking)
+        info["move_start"] = first
     return Run(path, info, truth_s, _series(sway, SWAY_FIELDS + ("valid",)) if sway else None,
                _series(cmd, CMD_FIELDS) if cmd else None, mode, ref, has_load, meta.counts, meta.complete)
