@@ -144,9 +144,12 @@ class Controller(DiscreteLawStep, StopSupervision, ManualMode):
         """Begin tracking ``reference`` (times relative to ``t``; None: from the next :meth:`update`, so the
         plan's first interval is the first command applied — a node that starts a move between two steps
         would otherwise skip it, and open loop that missing a_0·dt of speed stays a position error).
-        Raises RuntimeError in MANUAL (a goal and manual operation exclude each other)."""
+        Raises RuntimeError in MANUAL (a goal and manual operation exclude each other), in FAULT and during a stop
+        that ends in FAULT (a move must not skip the acknowledgement)."""
         if self.state == MANUAL:
             raise RuntimeError("manual operation is active (MANUAL): exit it first")
+        if self.state == FAULT or self.fault_pending:
+            raise RuntimeError(f"the controller is in FAULT or stopping into it ({self.message}): acknowledge it first")
         if self.cfg.law == "feedforward" and self.mode == FORCE:
             reference = with_held_sway(reference, self.rope_length, self.crane.gravity)
         self.reference, self.t_start = reference, t
@@ -159,10 +162,14 @@ class Controller(DiscreteLawStep, StopSupervision, ManualMode):
             self.rank1 = pole_placement.design(self.crane, acc if any(acc) else (1.0, 1.0), self.rope_length)
 
     def stop(self, t: float, meas: dict[str, AxisMeas], why: str, fault: bool = False,
-             cause: int = StopCause.STOP_REQUESTED) -> None:
+             cause: int = StopCause.STOP_REQUESTED) -> bool:
         """Controlled stop from the current motion: the deceleration limit's ramp shaped by ``stop_shaper`` at the
         current rope (sway-free without an estimate, :mod:`crane_controller.stops`); then IDLE, or FAULT with
-        ``fault`` (held until :meth:`acknowledge`). ``cause``: a :class:`StopCause`."""
+        ``fault`` (held until :meth:`acknowledge`). ``cause``: a :class:`StopCause`. Returns False, changing
+        nothing, in FAULT and during a stop into FAULT (a later stop would otherwise clear the fault: the first
+        cause stays); True when the stop began."""
+        if self.state == FAULT or self.fault_pending:
+            return False
         vel = {a: (self.v_int[a] if self.mode == VELOCITY else meas[a].velocity) for a in self.axes}
         if self.state == MANUAL:
             self._manual_abandon()
@@ -175,6 +182,12 @@ class Controller(DiscreteLawStep, StopSupervision, ManualMode):
         for L in self.lqg.values():
             L.align_motion()
         self._stop_watch = None
+        return True
+
+    @property
+    def fault_pending(self) -> bool:
+        """A controlled stop is running that ends in FAULT (the watchdog's)."""
+        return self.state == STOPPING and getattr(self, "_fault_after_stop", False)
 
     def finish(self) -> None:
         """End of a move: hold the reference's end and go IDLE."""

@@ -224,7 +224,11 @@ class ControllerNode(Node):
             res.success, res.message = False, "no joint_states yet"
             return res
         why = "stopped by the stop service"
-        self.core.stop(self.meas_t, self.meas, why, cause=StopCause.STOP_REQUESTED)
+        if not self.core.stop(self.meas_t, self.meas, why, cause=StopCause.STOP_REQUESTED):
+            # the crane is held (FAULT) or already stopping into FAULT: that stop stands, with its cause
+            state = "in FAULT" if self.core.state == FAULT else "already stopping into FAULT"
+            res.success, res.message = True, f"{state} ({self.core.message}): the crane is held once at rest"
+            return res
         self.goals.stop_requested(why)
         res.success, res.message = True, f"controlled stop at t = {self.meas_t:.3f} s"
         return res
@@ -250,7 +254,7 @@ class ControllerNode(Node):
         """realtime: one step per period with the newest estimate; joint_states silence is a FAULT."""
         if self.meas is None:
             return
-        if self._joints_stale() and self.core.state != FAULT and self.core.cause != StopCause.JOINT_STATES_LOST:
+        if self._joints_stale() and self.core.state != FAULT and not self.core.fault_pending:
             why = f"joint_states older than {self.p['state_timeout_s']} s"
             self.get_logger().error(f"watchdog: {why}; controlled stop, then FAULT")
             self.core.stop(self.meas_t, self.meas, why, fault=True, cause=StopCause.JOINT_STATES_LOST)

@@ -49,9 +49,12 @@ class GoalRunner:
         if core.state == MANUAL:
             return ("manual operation active (MANUAL): the operator drives the crane; release the deadman and send "
                     "the goal once the controller is IDLE")
-        if core.state == STOPPING and self.handle is None and not goal.preempt:  # no goal of ours: a stop, not a move
+        if core.state == STOPPING and (self.handle is None or core.fault_pending):
+            # no goal of ours (the stop service's, the watchdog's after a goal ended), or a stop into FAULT (the
+            # watchdog's during a goal): preempt replaces a goal, never a stop - a goal taken during the watchdog's
+            # stop would skip the FAULT's acknowledgement
             return (f"a controlled stop is running (STOPPING: {core.message or 'stop requested'}); send the goal once "
-                    "the controller is IDLE")
+                    "the controller is IDLE (preempt replaces a running goal, not a stop)")
         if (self.handle is not None or core.state in (TRACKING, STOPPING)) and not goal.preempt:
             return "a move is active (send the goal with preempt: true to replace it)"
         if core.needs_sway and not n.sway_ready():
@@ -78,6 +81,8 @@ class GoalRunner:
             return self._abort_now(gh, result, "rejected: joint_states were lost while planning")
         if n.core.state == MANUAL:
             return self._abort_now(gh, result, "rejected: manual operation began while planning (MANUAL)")
+        if n.core.state == FAULT or n.core.fault_pending:  # the watchdog fired while the planner answered
+            return self._abort_now(gh, result, f"rejected: {self.refusal(goal)} (since planning began)")
         tol = goal.position_tolerance or n.p["position_tolerance"]
         if max(abs(ref.goal[a] - n.meas[a].position) for a in ref.goal if a in n.meas) < tol and \
                 not goal.trajectory.points:
