@@ -256,11 +256,16 @@ def _param_text(value: Any) -> str:
 class RosProbe:
     """An rclpy node inside the test process, on the harness's domain, to wait for topics and services."""
 
-    def __init__(self, domain_id: int, name: str = "test_probe"):
+    def __init__(self, domain_id: int, name: str = "test_probe", executor: str = "single"):
+        """``executor``: "single" (rclpy's SingleThreadedExecutor) or "events" (rclpy.experimental's
+        EventsExecutor, C++: less CPU per message; the runner's probe, which reads every state of a run)."""
         import rclpy
         from rclpy.context import Context
         from rclpy.executors import SingleThreadedExecutor
         from rclpy.signals import SignalHandlerOptions
+
+        if executor not in ("single", "events"):
+            raise ValueError(f"executor: 'single' or 'events', got {executor!r}")
 
         os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
         self.context = Context()
@@ -268,7 +273,12 @@ class RosProbe:
         # pytest's KeyboardInterrupt) and still needs the probe's context while its cleanup stops the nodes
         rclpy.init(context=self.context, domain_id=domain_id, signal_handler_options=SignalHandlerOptions.NO)
         self.node = rclpy.create_node(name, context=self.context)
-        self.executor = SingleThreadedExecutor(context=self.context)
+        if executor == "events":
+            from rclpy.experimental import EventsExecutor
+
+            self.executor = EventsExecutor(context=self.context)
+        else:
+            self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
 
     def spin_for(self, seconds: float) -> None:

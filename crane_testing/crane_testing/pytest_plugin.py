@@ -72,13 +72,22 @@ def pytest_collection_modifyitems(config, items):
     Every test stays with its module, so a module-scoped fixture (a DDS stack) is built once and a module's DDS
     stack never runs beside itself; the tests marked ``alone`` (nodes on the wall clock) are all in one unit, so
     two of them never run at once. An explicit ``xdist_group`` mark wins. Without xdist the marks do nothing.
-    (``./crane test`` runs the ``alone`` tests in a phase of their own, with nothing beside them.)
+    (``./crane test`` runs the ``alone`` tests in a phase of their own, with nothing beside them, collecting only
+    the files ``CRANE_ALONE_FILES`` lists: a test marked ``alone`` in any other file is a usage error.)
 
     The modules with DDS tests come first (stable otherwise): they are the long units — one of them is a single
     test of ~65 s of CPU — and xdist hands units out in this order with ``--no-loadscope-reorder`` (its default
     order, most tests first, put those one-test stacks at the end, where one worker ran them while the other
     had nothing left).
     """
+    listed = os.environ.get("CRANE_ALONE_FILES")
+    if listed is not None:  # ./crane test's phase 2 collects only these files (grep for the mark): none may be missed
+        files = {os.path.realpath(f) for f in listed.split(os.pathsep) if f}
+        missed = sorted({str(item.path) for item in items
+                         if item.get_closest_marker("alone") is not None and os.path.realpath(item.path) not in files})
+        if missed:
+            raise pytest.UsageError(f"tests marked alone in {', '.join(missed)}, a file ./crane test's phase 2 would "
+                                    "not collect: it lists the test files with 'mark.alone' in their text")
     for item in items:
         if item.get_closest_marker("xdist_group") is not None:
             continue

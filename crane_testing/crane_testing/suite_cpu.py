@@ -34,7 +34,8 @@ def pytest_runtest_protocol(item, nextitem):
         s1, c1 = _cpu()
         with open(out, "a") as f:
             f.write(json.dumps({"id": item.nodeid, "self": s1 - s0, "children": c1 - c0,
-                                "wall": time.monotonic() - w0}) + "\n")
+                                "wall": time.monotonic() - w0, "end": time.time(),
+                                "worker": os.environ.get("PYTEST_XDIST_WORKER", "main")}) + "\n")
 
 
 def main(argv: list[str]) -> int:
@@ -53,7 +54,26 @@ def main(argv: list[str]) -> int:
           f"children = {sum(by_module.values()):.0f} s CPU")
     for mod, cpu in sorted(by_module.items(), key=lambda kv: -kv[1])[:25]:
         print(f"{cpu:8.1f} s  {mod}")
+    _print_workers(rows)
     return 0
+
+
+def _print_workers(rows: list[dict]) -> None:
+    """Per xdist worker: busy (wall summed over its tests), its span, and when it ran out of work before the
+    phase's last test ended (the packing's idle tail)."""
+    rows = [r for r in rows if "end" in r]
+    if not rows:
+        return
+    workers: dict[str, list[dict]] = collections.defaultdict(list)
+    for r in rows:
+        workers[r.get("worker", "main")].append(r)
+    t_end = max(r["end"] for r in rows)
+    for w, rs in sorted(workers.items()):
+        start = min(r["end"] - r["wall"] for r in rs)
+        last = max(r["end"] for r in rs)
+        busy = sum(r["wall"] for r in rs)
+        print(f"worker {w}: {len(rs)} tests, busy {busy:.0f} s of its {last - start:.0f} s span, done "
+              f"{t_end - last:.0f} s before the last test ended")
 
 
 if __name__ == "__main__":

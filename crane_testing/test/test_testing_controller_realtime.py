@@ -25,7 +25,11 @@ def test_realtime_controller_damps_an_initial_swing(harness, ros):
     truth = ros.collect(CraneState, "/crane/state_truth", 1000)
     # the swing is there before the controller starts (the realtime sim runs from its start)
     ros.spin_until(lambda: any(abs(m.sway_x) > math.radians(4.0) for m in truth), 60, "the initial 5 deg swing")
-    harness.start("crane_controller", "controller_node", params={"crane": "hoang_lab", "mode": "realtime"})
+    # sway_timeout_s 1.5 s, not the default 0.3 s: this test is about the damping; the watchdog has its own test
+    # (test_testing_controller_watchdog.py). In a suite run while the host stole 8 % of both vCPUs (~50 % in the
+    # minute after it, /proc/stat), the estimates stopped for 0.3 s and the watchdog's FAULT held the swing
+    harness.start("crane_controller", "controller_node", params={"crane": "hoang_lab", "mode": "realtime",
+                                                                 "sway_timeout_s": 1.5})
     ros.spin_until(lambda: len(cmds) > 20, 60, "realtime cmds")
     t_start = _t(truth[-1])
     period = 2 * math.pi / math.sqrt(9.81 / 1.2)

@@ -37,6 +37,7 @@ def test_alone_tests_share_one_worker_and_modules_stay_whole(tmp_path):
     log = tmp_path / "who.jsonl"
     env = {**os.environ, "WHO_RAN": str(log)}
     env.pop("CI", None)
+    env.pop("CRANE_ALONE_FILES", None)  # ./crane test's list of the outer suite's files
     run = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "crane_testing.pytest_plugin", "-p",
                           "no:cacheprovider", "-n", "2", "--dist", "loadgroup", "--no-loadscope-reorder", str(tmp_path)],
                          capture_output=True, text=True, env=env, cwd=tmp_path, timeout=120)
@@ -56,3 +57,24 @@ def test_alone_tests_share_one_worker_and_modules_stay_whole(tmp_path):
         starts[unit] = min(starts.get(unit, r["t0"]), r["t0"])
     first_two = sorted(starts, key=starts.get)[:2]
     assert "lib_c" in first_two, starts
+
+
+def test_an_alone_test_outside_the_phase_2_file_list_is_a_usage_error(tmp_path):
+    """./crane test's phase 2 collects only the files it found the mark in (CRANE_ALONE_FILES); a test marked
+    alone elsewhere would run in neither phase, so phase 1's collection refuses it, naming the file."""
+    for m in "ab":
+        (tmp_path / f"test_inner_{m}.py").write_text(MODULE.format(m=m, mark=""))
+    (tmp_path / "pytest.ini").write_text("[pytest]\nmarkers =\n    alone: alone\n    dds: dds\n")
+    env = {**os.environ, "WHO_RAN": str(tmp_path / "who.jsonl")}
+    env.pop("CI", None)
+
+    def run(listed):
+        return subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "crane_testing.pytest_plugin", "-p",
+                               "no:cacheprovider", "-m", "not alone", str(tmp_path)], capture_output=True, text=True,
+                              env={**env, "CRANE_ALONE_FILES": os.pathsep.join(str(tmp_path / f) for f in listed)},
+                              cwd=tmp_path, timeout=120)
+    bad = run(["test_inner_a.py"])
+    assert bad.returncode == 4 and "test_inner_b.py" in bad.stderr + bad.stdout, bad.stdout + bad.stderr
+    assert "test_inner_a.py," not in bad.stderr + bad.stdout
+    good = run(["test_inner_a.py", "test_inner_b.py"])
+    assert good.returncode == 0 and "6 passed" in good.stdout, good.stdout + good.stderr
