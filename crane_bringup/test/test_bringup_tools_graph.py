@@ -27,9 +27,14 @@ def stack(harness, ros):
 
 
 def _tool(harness, exe, *args, timeout_s=60):
-    p = harness.start("crane_bringup", exe, *args)
-    rc = harness.wait_exit(p, timeout_s)
-    return rc, p.log()
+    return _tools(harness, [(exe, *args)], timeout_s)[0]
+
+
+def _tools(harness, calls, timeout_s=60):
+    """Run the tools at once (each listens for discovery for seconds: one after the other they took ~13 s);
+    [(exit code, log)] in the order of ``calls``."""
+    procs = [harness.start("crane_bringup", exe, *args) for exe, *args in calls]
+    return [(harness.wait_exit(p, timeout_s), p.log()) for p in procs]
 
 
 def _strict_json(line: str):
@@ -39,14 +44,15 @@ def _strict_json(line: str):
 
 
 def test_graph_listings(stack):
-    rc, out = _tool(stack, "topic_list", "-t", "--wait-s", "3")
+    (rc, out), (rc_s, out_s), (rc_n, out_n) = _tools(stack, [("topic_list", "-t", "--wait-s", "3"),
+                                                            ("service_list", "--json", "--wait-s", "3"),
+                                                            ("node_list", "--wait-s", "3")])
     assert rc == 0, out
     assert "/crane/joint_states [sensor_msgs/msg/JointState]" in out and "/crane/cmd [crane_msgs/msg/AxisCommand]" in out
-    rc, out = _tool(stack, "service_list", "--json", "--wait-s", "3")
-    services = _strict_json(out.strip().splitlines()[-1])
-    assert services["/crane/reset"] == ["crane_msgs/srv/ResetSim"] and "/crane/stop" in services
-    rc, out = _tool(stack, "node_list", "--wait-s", "3")
-    assert rc == 0 and {"/crane/sim_node", "/crane/controller_node"} <= set(out.split()), out
+    assert rc_s == 0, out_s
+    services = _strict_json(out_s.strip().splitlines()[-1])
+    assert services["/crane/reset"] == ["crane_msgs/srv/ResetSim"] and "/crane/stop" in services, services
+    assert rc_n == 0 and {"/crane/sim_node", "/crane/controller_node"} <= set(out_n.split()), out_n
 
 
 def test_topic_hz_measures_the_control_period(stack):
@@ -63,16 +69,17 @@ def test_topic_hz_measures_the_control_period(stack):
 
 
 def test_param_get_through_get_parameters(stack):
-    rc, out = _tool(stack, "param_get", "/crane/sim_node", "control_period")
+    got = _tools(stack, [("param_get", "/crane/sim_node", "control_period"),
+                         ("param_get", "/crane/controller_node", "control_law", "control_period", "--json"),
+                         ("param_get", "/crane/sim_node", "no_such_param"),
+                         ("param_get", "/crane/nobody", "x", "--timeout-s", "3")])
+    (rc, out), (rc_j, out_j), (rc_p, out_p), (rc_n, out_n) = got
     assert rc == 0 and "Double value is: 0.02" in out, out
-    rc, out = _tool(stack, "param_get", "/crane/controller_node", "control_law", "control_period", "--json")
-    assert rc == 0 and _strict_json(out.strip().splitlines()[-1]) == {"control_law": "feedforward",
-                                                                      "control_period": DT}
-    rc, out = _tool(stack, "param_get", "/crane/sim_node", "no_such_param")
-    assert rc == 1 and "has no parameter no_such_param" in out
-    rc, out = _tool(stack, "param_get", "/crane/nobody", "x", "--timeout-s", "3")
+    assert rc_j == 0 and _strict_json(out_j.strip().splitlines()[-1]) == {"control_law": "feedforward",
+                                                                          "control_period": DT}, out_j
+    assert rc_p == 1 and "has no parameter no_such_param" in out_p, out_p
     # the error names the node and the nodes discovery found in that time (which ones depends on discovery)
-    assert rc == 1 and "node /crane/nobody not found" in out and "(nodes: /crane/" in out
+    assert rc_n == 1 and "node /crane/nobody not found" in out_n and "(nodes: /crane/" in out_n, out_n
 
 
 def test_service_call_any_service_by_type(stack):

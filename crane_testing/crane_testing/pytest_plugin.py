@@ -32,7 +32,7 @@ def harness(request):
 
 @pytest.fixture(scope="module")
 def ros(harness):
-    probe = RosProbe(harness.domain_id)
+    probe = RosProbe(harness.domain_id, executor=os.environ.get("CRANE_PROBE_EXECUTOR", "single"))
     yield probe
     probe.close()
 
