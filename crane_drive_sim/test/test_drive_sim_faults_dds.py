@@ -48,8 +48,11 @@ def bridge_status(diags, since=0.0):
 def test_bridge_and_vfd_sim_faults(harness, ros):
     port = free_port()
     vfd_params = {"crane": CRANE, "port": port, "imu_noise": False}
+    # modbus_timeout_s 0.5 s, not the default 0.1 s: no fault here is a slow answer, and on a quiet machine (0 %
+    # host steal) one answer of the Python PLC came later than 0.1 s twice in 150 ms (link down, the reset refused)
+    bridge_params = {"crane": CRANE, "port": port, "modbus_timeout_s": 0.5}
     vfd = harness.start("crane_drive_sim", "vfd_sim", params=vfd_params)
-    bridge = harness.start("crane_drive", "drive_bridge", params={"crane": CRANE, "port": port})
+    bridge = harness.start("crane_drive", "drive_bridge", params=bridge_params)
     diags = ros.collect(DiagnosticArray, "/diagnostics", 200)
     joints = ros.collect(JointState, "/crane/joint_states", 1000)
     imus = ros.collect(Imu, "/crane/hook/imu", 2000)
@@ -79,13 +82,18 @@ def test_bridge_and_vfd_sim_faults(harness, ros):
     assert abs(joints[-1].position[0] - truth[-1].trolley) < 0.03  # 0.2 m/s x up to ~0.1 s between the two
     assert imus and imus[-1].header.frame_id == "hook_imu" and imus[-1].orientation_covariance[0] == -1.0
     assert imus[-1].linear_acceleration_covariance[0] > 0
-    send(math.nan)
-    send(0.1, mode=AxisCommand.MODE_FORCE)
-    send(5.0)  # above rated 0.5 m/s: clamped
     t_bad = time.time()
-    ros.spin_until(lambda: any(int(v["refused_nonfinite"]) >= 1 and int(v["refused_mode"]) >= 1
-                               and int(v["clamped"]) >= 1 for _, _, _, v in bridge_status(diags, t_bad)),
-                   10, "the refused and clamped commands counted in /diagnostics")
+    counted = lambda: any(int(v["refused_nonfinite"]) >= 1 and int(v["refused_mode"]) >= 1  # noqa: E731
+                          and int(v["clamped"]) >= 1 for _, _, _, v in bridge_status(diags, t_bad))
+    deadline = time.monotonic() + 10.0
+    while not counted() and time.monotonic() < deadline:
+        # sent again until counted: one that reaches the bridge over cmd_timeout_s (0.3 s) after its stamp is
+        # dropped as stale, not clamped (a local run timed out so once)
+        send(math.nan)
+        send(0.1, mode=AxisCommand.MODE_FORCE)
+        send(5.0)  # above rated 0.5 m/s: clamped
+        ros.spin_for(1.2)  # the diagnostics come once a second
+    assert counted(), "the refused and clamped commands were not counted in /diagnostics within 10 s"
 
     # --- vfd_sim killed mid-move: ERROR within 3 cycles, joint_states stop ---------------------------------
     drive(0.3, 0.2)
@@ -121,7 +129,7 @@ def test_bridge_and_vfd_sim_faults(harness, ros):
 
     # --- a new bridge finds the drives tripped; drive/reset_fault clears the trip --------------------------
     t_new = time.time()
-    harness.start("crane_drive", "drive_bridge", params={"crane": CRANE, "port": port})
+    harness.start("crane_drive", "drive_bridge", params=bridge_params)
     ros.spin_until(lambda: any("tripped: fault 1 comm loss" in msg for _, _, msg, _ in bridge_status(diags, t_new)),
                    60, "the new bridge reporting the comm-loss trip")
     client = ros.wait_for_service(Trigger, "/crane/drive/reset_fault", timeout_s=30)
