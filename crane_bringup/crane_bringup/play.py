@@ -79,7 +79,10 @@ class PlayerNode(Node):
             if m.topic in self.pubs:
                 continue
             durable = m.topic in latched
-            qos = QoSProfile(depth=1000 if not durable else 10,
+            # 1000 deep for every topic, latched ones too: the loop's data topics are transient-local (the live
+            # writers keep deep histories), and a reliable writer only 10 deep overwrote samples a starved reader
+            # had not acknowledged yet (a replay at rate 2 lost IMU samples under load; the estimator then waited)
+            qos = QoSProfile(depth=1000,
                              reliability=ReliabilityPolicy.RELIABLE if p["qos_reliable"] else ReliabilityPolicy.BEST_EFFORT,
                              durability=DurabilityPolicy.TRANSIENT_LOCAL if durable else DurabilityPolicy.VOLATILE)
             self.pubs[m.topic] = self.create_publisher(get_interface(m.msgtype), self.remap.get(m.topic, m.topic), qos)

@@ -78,16 +78,40 @@ def _print(obj: dict) -> None:
     print(json.dumps(strict(obj), allow_nan=False), flush=True)
 
 
+#: Ctrl-Cs received (SIGINT sets a flag, the loops look at it: a KeyboardInterrupt raised inside rclpy's take of a
+#: message came out of pybind11 as "RuntimeError: Unable to convert call argument" and a traceback, exit 1)
+_interrupts = [0]
+
+
+def _on_sigint(_signum, _frame) -> None:
+    _interrupts[0] += 1
+
+
+def _interrupted() -> int:
+    print("execute_move: interrupted", file=sys.stderr, flush=True)
+    return 130
+
+
 def main(argv: list[str] | None = None) -> int:
     if threading.current_thread() is threading.main_thread():
         # Ctrl-C cancels the goal even when started from a shell that ignores SIGINT for background jobs (as
         # rclpy's own handler would); Python leaves an inherited "ignore" in place otherwise
-        signal.signal(signal.SIGINT, signal.default_int_handler)
+        signal.signal(signal.SIGINT, _on_sigint)
+    _interrupts[0] = 0
     try:
         return _main(argv)
-    except KeyboardInterrupt:  # Ctrl-C before a goal was sent (or a second one): nothing to cancel
-        print("execute_move: interrupted", file=sys.stderr, flush=True)
-        return 130
+    except KeyboardInterrupt:  # not from our handler (another thread's caller sent it): nothing to cancel
+        return _interrupted()
+
+
+def _spin_until(node, done, timeout_s: float) -> bool:
+    """Spin until ``done()``, ``timeout_s`` or a Ctrl-C; True when done."""
+    import rclpy
+
+    deadline = time.monotonic() + timeout_s
+    while not done() and time.monotonic() < deadline and not _interrupts[0]:
+        rclpy.spin_once(node, timeout_sec=0.1)
+    return bool(done())
 
 
 def _main(argv: list[str] | None) -> int:
@@ -123,7 +147,9 @@ def _main(argv: list[str] | None) -> int:
     gh = None
     try:
         client = ActionClient(node, ExecuteMove, f"{ns}/execute_move")
-        if not client.wait_for_server(timeout_sec=10.0):
+        if not _spin_until(node, client.server_is_ready, 10.0):
+            if _interrupts[0]:
+                return _interrupted()
             print(f"execute_move: no {ns}/execute_move action server within 10 s", file=sys.stderr)
             return 2
         goal = ExecuteMove.Goal(method=args.method, goal_trolley=args.goal, position_tolerance=args.tolerance,
@@ -139,22 +165,26 @@ def _main(argv: list[str] | None) -> int:
                                  "sway_x": f.sway_x, "sway_y": f.sway_y, **status}})
 
         fut = client.send_goal_async(goal, feedback_callback=feedback)
-        rclpy.spin_until_future_complete(node, fut, timeout_sec=10.0)
-        gh = fut.result()
+        # a Ctrl-C now still waits for the goal's response, so that an accepted goal is canceled
+        deadline = time.monotonic() + 10.0
+        while not fut.done() and time.monotonic() < deadline:
+            rclpy.spin_once(node, timeout_sec=0.1)
+        gh = fut.result() if fut.done() else None
+        if gh is None and _interrupts[0]:
+            return _interrupted()
         if gh is None or not gh.accepted:
             _print({"accepted": False, **status})
             return 1
         res_fut = gh.get_result_async()
         start = time.monotonic()
         canceled = False
-        try:
-            while not res_fut.done() and time.monotonic() - start < args.timeout:
-                rclpy.spin_once(node, timeout_sec=0.1)
-                if args.cancel_after and not canceled and time.monotonic() - start > args.cancel_after:
-                    gh.cancel_goal_async()
-                    canceled = True
-        except KeyboardInterrupt:
-            return _cancel_on_interrupt(node, gh, res_fut, status, args.cancel_wait)
+        while not res_fut.done() and time.monotonic() - start < args.timeout:
+            if _interrupts[0]:
+                return _cancel_on_interrupt(node, gh, res_fut, status, args.cancel_wait)
+            rclpy.spin_once(node, timeout_sec=0.1)
+            if args.cancel_after and not canceled and time.monotonic() - start > args.cancel_after:
+                gh.cancel_goal_async()
+                canceled = True
         if not res_fut.done():
             print(f"execute_move: no result within {args.timeout} s", file=sys.stderr)
             return 1
@@ -179,8 +209,13 @@ def _cancel_on_interrupt(node, gh, res_fut, status: dict, wait_s: float) -> int:
     print("execute_move: interrupted: canceling the goal (controlled stop)", file=sys.stderr, flush=True)
     gh.cancel_goal_async()
     deadline = time.monotonic() + wait_s
-    while not res_fut.done() and time.monotonic() < deadline:
+    first = _interrupts[0]
+    while not res_fut.done() and time.monotonic() < deadline and _interrupts[0] == first:
         rclpy.spin_once(node, timeout_sec=0.1)
+    if _interrupts[0] != first and not res_fut.done():  # a second Ctrl-C: leave without the result
+        print("execute_move: interrupted again: not waiting for the stop's result (the controller still stops the "
+              "crane)", file=sys.stderr, flush=True)
+        return 130
     if res_fut.done():
         rclpy.spin_once(node, timeout_sec=0.1)  # the status after the stop
         _print({"result": _result(res_fut.result(), status)})
