@@ -26,6 +26,8 @@ from typing import Callable
 
 import yaml
 
+from crane_description.cliutil import count_sigint, interrupted_in_binding
+
 from .msgconv import fill, get_interface, to_dict, to_named_dict
 
 
@@ -79,10 +81,16 @@ class _Node:
 
 
 def _run(prog: str, body: Callable[[], int]) -> int:
+    count_sigint()
     try:
         return body()
     except KeyboardInterrupt:
         print(f"{prog}: interrupted", file=sys.stderr, flush=True)
+        return 130
+    except (RuntimeError, TypeError) as exc:
+        if not interrupted_in_binding(exc):
+            raise
+        print(f"{prog}: interrupted", file=sys.stderr, flush=True)  # Ctrl-C inside rclpy's binding
         return 130
     except BrokenPipeError:
         return 0

@@ -19,6 +19,8 @@ import time
 
 import yaml
 
+from crane_description.cliutil import count_sigint, interrupted_in_binding
+
 from .msgconv import fill, get_interface, to_named_dict, type_name_of
 
 
@@ -54,10 +56,15 @@ def _other_types(node, topic: str, want: str, publishers: bool) -> list[str] | N
 
 
 def echo_main(argv: list[str] | None = None) -> int:
+    count_sigint()
     try:
         return _echo(argv)
     except KeyboardInterrupt:
         return 130
+    except (RuntimeError, TypeError) as exc:
+        if interrupted_in_binding(exc):  # Ctrl-C inside rclpy's binding
+            return 130
+        raise
 
 
 def _echo(argv: list[str] | None) -> int:
@@ -110,10 +117,15 @@ def _echo(argv: list[str] | None) -> int:
 
 
 def pub_main(argv: list[str] | None = None) -> int:
+    count_sigint()
     try:
         return _pub(argv)
     except KeyboardInterrupt:
         return 130
+    except (RuntimeError, TypeError) as exc:
+        if interrupted_in_binding(exc):  # Ctrl-C inside rclpy's binding
+            return 130
+        raise
 
 
 def _pub(argv: list[str] | None) -> int:

@@ -5,7 +5,9 @@ import argparse
 import contextlib
 import functools
 import os
+import signal
 import sys
+import threading
 from pathlib import Path
 from typing import Callable, Iterator, NoReturn
 
@@ -75,3 +77,24 @@ def interrupt_exits_130(prog: str, message: str | None = "interrupted") -> Calla
                 return 130
         return run
     return wrap
+
+
+_sigints = [0]
+
+
+def count_sigint() -> None:
+    """Make Ctrl-C raise KeyboardInterrupt as Python's own handler does, and count it (main thread only; it also
+    undoes an inherited "ignore"). See :func:`interrupted_in_binding`."""
+    def handler(_signum, _frame) -> None:
+        _sigints[0] += 1
+        raise KeyboardInterrupt
+
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, handler)
+
+
+def interrupted_in_binding(exc: BaseException) -> bool:
+    """True when ``exc`` is a Ctrl-C in disguise: a KeyboardInterrupt raised while rclpy's pybind11 code ran (its take
+    of a message) leaves it as RuntimeError ("Unable to convert call argument") or TypeError, after a counted
+    SIGINT (:func:`count_sigint`)."""
+    return isinstance(exc, (RuntimeError, TypeError)) and _sigints[0] > 0
