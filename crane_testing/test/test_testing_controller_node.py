@@ -165,7 +165,12 @@ def test_stop_service_stops_a_move_and_aborts_the_goal(ros, stack):
     assert r.success, r.message
     res = _result(ros, gh, 60)
     assert res.status == 6 and "stopped by the stop service" in res.result.message
-    msgs = [s.message for s in status[n0:] if s.state == ControllerStatus.STATE_STOPPING]
+    # the result can come before the probe has taken the statuses of the stop: the sim runs ~10x real time, and
+    # the probe takes one message per reader per spin (a clean-clone CI run with 3 workers had none of them yet)
+    stopping = ControllerStatus.STATE_STOPPING
+    ros.spin_until(lambda: any(s.state == stopping for s in status[n0:]) and status[-1].state != stopping, 30,
+                   "the stop's statuses")
+    msgs = [s.message for s in status[n0:] if s.state == stopping]
     assert msgs and msgs[0] == "stopped by the stop service"
     ros.spin_until(lambda: status[-1].state == ControllerStatus.STATE_IDLE, 20, "idle after the stop")
 
