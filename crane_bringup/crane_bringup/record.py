@@ -182,11 +182,12 @@ def _import_type(msgtype: str):
     return get_interface(msgdefs.normalize(msgtype))
 
 
-def _drain(ex, node, quiet_s: float = 0.2, limit_s: float = 3.0) -> None:
+def _drain(ex, node, quiet_s: float = 0.5, limit_s: float = 3.0) -> None:
     """After a stop signal, take what the readers still hold before the bag is closed: a loaded recorder's
     queue of one topic can be seconds of sim time behind another's (a clean-clone CI bag lost the last 1.2 s
     of estimates while it had the states). Spins until nothing new came for ``quiet_s`` (at most ``limit_s``:
-    publishers still running keep it busy that long)."""
+    publishers still running keep it busy that long). 0.5 s, was 0.2 s: a starved recorder's readers can go
+    quiet that long with estimates still on their way (a clean-clone CI bag lacked the last 1.5 s of them)."""
     end = time.monotonic() + limit_s
     count, last_new = node.bag.message_count, time.monotonic()
     while time.monotonic() < end and time.monotonic() - last_new < quiet_s:

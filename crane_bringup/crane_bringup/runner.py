@@ -250,7 +250,7 @@ def _run_one(spec: RunSpec, bag_dir: str, domain: int, log_dir: str, startup_tim
             session = prepare(spec, res.bag)
         harness.start("crane_bringup", "record", name="record",
                       params=session.recorder if session else stack.recorder_params(spec, res.bag))
-        ros = RosProbe(domain, name="run_scenario", executor=os.environ.get("CRANE_RUNNER_EXECUTOR", "events"))
+        ros = RosProbe(domain, name="run_scenario", executor=os.environ.get("CRANE_RUNNER_EXECUTOR", "single"))
         if session is not None:
             from .operator_run import execute
 
