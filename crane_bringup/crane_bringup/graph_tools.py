@@ -26,7 +26,7 @@ from typing import Callable
 
 import yaml
 
-from crane_description.cliutil import count_sigint, interrupted_in_binding
+from crane_description.cliutil import count_sigint, interrupt_exits_130
 
 from .msgconv import fill, get_interface, to_dict, to_named_dict
 
@@ -83,15 +83,7 @@ class _Node:
 def _run(prog: str, body: Callable[[], int]) -> int:
     count_sigint()
     try:
-        return body()
-    except KeyboardInterrupt:
-        print(f"{prog}: interrupted", file=sys.stderr, flush=True)
-        return 130
-    except (RuntimeError, TypeError) as exc:
-        if not interrupted_in_binding(exc):
-            raise
-        print(f"{prog}: interrupted", file=sys.stderr, flush=True)  # Ctrl-C inside rclpy's binding
-        return 130
+        return interrupt_exits_130(prog)(lambda _argv: body())(None)
     except BrokenPipeError:
         return 0
 

@@ -19,7 +19,7 @@ import time
 
 import yaml
 
-from crane_description.cliutil import count_sigint, interrupted_in_binding
+from crane_description.cliutil import count_sigint, interrupt_exits_130
 
 from .msgconv import fill, get_interface, to_named_dict, type_name_of
 
@@ -55,16 +55,10 @@ def _other_types(node, topic: str, want: str, publishers: bool) -> list[str] | N
     return None if not types or want in types else types
 
 
+@interrupt_exits_130("topic_echo", message=None)
 def echo_main(argv: list[str] | None = None) -> int:
     count_sigint()
-    try:
-        return _echo(argv)
-    except KeyboardInterrupt:
-        return 130
-    except (RuntimeError, TypeError) as exc:
-        if interrupted_in_binding(exc):  # Ctrl-C inside rclpy's binding
-            return 130
-        raise
+    return _echo(argv)
 
 
 def _echo(argv: list[str] | None) -> int:
@@ -116,16 +110,10 @@ def _echo(argv: list[str] | None) -> int:
     return 0
 
 
+@interrupt_exits_130("topic_pub", message=None)
 def pub_main(argv: list[str] | None = None) -> int:
     count_sigint()
-    try:
-        return _pub(argv)
-    except KeyboardInterrupt:
-        return 130
-    except (RuntimeError, TypeError) as exc:
-        if interrupted_in_binding(exc):  # Ctrl-C inside rclpy's binding
-            return 130
-        raise
+    return _pub(argv)
 
 
 def _pub(argv: list[str] | None) -> int:

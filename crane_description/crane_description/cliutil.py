@@ -65,15 +65,19 @@ def guard_pipe() -> Iterator[None]:
 
 def interrupt_exits_130(prog: str, message: str | None = "interrupted") -> Callable:
     """Decorator for a tool's ``main(argv)``: Ctrl-C (KeyboardInterrupt) prints ``PROG: message`` on stderr (none
-    when ``message`` is None) and returns 130, the shell's code for SIGINT, instead of a traceback."""
+    when ``message`` is None) and returns 130, the shell's code for SIGINT, instead of a traceback. A tool that
+    spins rclpy calls :func:`count_sigint` first: then a Ctrl-C that came out of rclpy's binding as another
+    exception (:func:`interrupted_in_binding`) is taken as one too."""
     def wrap(main: Callable[[list[str] | None], int]) -> Callable[[list[str] | None], int]:
         @functools.wraps(main)
         def run(argv: list[str] | None = None) -> int:
             try:
                 return main(argv)
-            except KeyboardInterrupt:
+            except (KeyboardInterrupt, RuntimeError, TypeError) as exc:
+                if not isinstance(exc, KeyboardInterrupt) and not interrupted_in_binding(exc):
+                    raise
                 if message is not None:
-                    print(f"{prog}: {message}", file=sys.stderr)
+                    print(f"{prog}: {message}", file=sys.stderr, flush=True)
                 return 130
         return run
     return wrap
