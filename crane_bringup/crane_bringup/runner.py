@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import contextlib
 import json
-import os
 import math
+import os
 import signal
 import sys
 import threading

@@ -138,6 +138,7 @@ class Controller(DiscreteLawStep, StopSupervision, ManualMode):
                       for a in self.axes}
         self._initialised = False
         self._fault_hold: dict[str, float] | None = None  #: FAULT on a force drive: hold here (m)
+        self._fault_after_stop = False  #: the running stop ends in FAULT (set by :meth:`stop`)
 
     # ---- commands from outside ---------------------------------------------------------------------------
     def start(self, reference: Reference, t: float | None = None) -> None:
@@ -187,7 +188,7 @@ class Controller(DiscreteLawStep, StopSupervision, ManualMode):
     @property
     def fault_pending(self) -> bool:
         """A controlled stop is running that ends in FAULT (the watchdog's)."""
-        return self.state == STOPPING and getattr(self, "_fault_after_stop", False)
+        return self.state == STOPPING and self._fault_after_stop
 
     def finish(self) -> None:
         """End of a move: hold the reference's end and go IDLE."""
@@ -242,7 +243,7 @@ class Controller(DiscreteLawStep, StopSupervision, ManualMode):
         if self.state == MANUAL:  # the operator's shaped reference (this step and the next)
             refs, manual_next = self._manual_step(t, meas)
         if self.state == STOPPING and tau >= self.reference.duration:
-            if getattr(self, "_fault_after_stop", False):
+            if self._fault_after_stop:
                 self.state = FAULT
             else:
                 self.state, self.message = IDLE, self.message
