@@ -82,13 +82,35 @@ def wait_recorder(ros, harness, spec: RunSpec, startup_timeout_s: float):
     return next(p for p in harness.procs if p.name == "record")
 
 
-def _wait(ros, harness: Harness, pred, timeout_s: float, what: str, node: str) -> None:
+#: s between the runner's looks at a move in progress (:func:`_look`): a lockstep loop steps ~400 times per
+#: second of wall time, and a runner that took every state and status as it came spent about as much CPU as a node
+LOOK_PERIOD_S = 0.05
+
+
+def _look(ros, taken: list[int]) -> None:
+    """Sleep :data:`LOOK_PERIOD_S`, then take what came meanwhile. ``taken`` counts the callbacks of the runner's
+    subscriptions: spinning stops once a spin took nothing of theirs. The subscriptions that only need the newest
+    message (joint_states, the status after the move's start) keep one, so a look takes a few messages."""
+    time.sleep(LOOK_PERIOD_S)
+    for _ in range(100_000):
+        before = taken[0]
+        ros.executor.spin_once(timeout_sec=0.0)
+        if taken[0] == before:
+            return
+
+
+def _wait(ros, harness: Harness, pred, timeout_s: float, what: str, node: str,
+          taken: list[int] | None = None) -> None:
+    """Spin until ``pred()``; with ``taken`` (see :func:`_look`) by looks, not at every message."""
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
         _check(harness)
         if pred():
             return
-        ros.executor.spin_once(timeout_sec=0.05)
+        if taken is None:
+            ros.executor.spin_once(timeout_sec=0.05)
+        else:
+            _look(ros, taken)
     if pred():
         return
     raise _timed_out(harness, node, f"timed out after {timeout_s:.0f} s waiting for {what}")
@@ -231,6 +253,10 @@ def _run_one(spec: RunSpec, bag_dir: str, domain: int, log_dir: str, startup_tim
     try:
         from crane_testing.harness import RosProbe
 
+        # the probe first: its DDS participant then exists when the nodes' participants start announcing
+        # themselves, and it learns of their endpoints at once (created after them, it waited up to ~3 s for
+        # the estimator's sway publisher: the nodes' periodic announcements)
+        ros = RosProbe(domain, name="run_scenario", executor=os.environ.get("CRANE_RUNNER_EXECUTOR", "single"))
         port = 0
         if spec.plant == "modbus":
             from crane_drive_sim.stack import free_port
@@ -250,7 +276,6 @@ def _run_one(spec: RunSpec, bag_dir: str, domain: int, log_dir: str, startup_tim
             session = prepare(spec, res.bag)
         harness.start("crane_bringup", "record", name="record",
                       params=session.recorder if session else stack.recorder_params(spec, res.bag))
-        ros = RosProbe(domain, name="run_scenario", executor=os.environ.get("CRANE_RUNNER_EXECUTOR", "single"))
         if session is not None:
             from .operator_run import execute
 
@@ -270,10 +295,13 @@ def _run_one(spec: RunSpec, bag_dir: str, domain: int, log_dir: str, startup_tim
         res.log_tail = traceback.format_exc(limit=5)
         recorder = next((p for p in harness.procs if p.name == "record"), None)
     finally:
-        # the controller first (the sim then waits: nothing more happens), then the recorder while every writer
-        # is still alive (it drains what its readers still hold: a starved recorder's sway reader was once 92
-        # steps behind its joint_states reader when the estimator was stopped beside it), then the rest at once
-        harness.stop_together([p for p in harness.procs if p.name == "controller_node"], timeout_s=10.0)
+        # the controller first (a lockstep sim then waits: nothing more happens; a plant on the wall clock - vfd_sim
+        # and drive_bridge - stops with it, or its samples would keep the recorder's drain busy for its whole
+        # limit), then the recorder while the estimator is still alive (it drains what its readers still hold: a
+        # starved recorder's sway reader was once 92 steps behind its joint_states reader when the estimator was
+        # stopped beside it), then the rest at once
+        first = {"controller_node"} | (set(stack.MODBUS_PLANT) if stack.realtime(spec) else set())
+        harness.stop_together([p for p in harness.procs if p.name in first], timeout_s=10.0)
         harness.stop_together([p for p in harness.procs if p.name == "record"], timeout_s=10.0)
         harness.stop_together([p for p in harness.procs if p.alive()], timeout_s=10.0)
         if ros is not None:
@@ -302,9 +330,16 @@ def _execute(spec: RunSpec, harness: Harness, ros, res: RunResult, startup_timeo
     from crane_msgs.msg import ControllerStatus, SwayEstimate
     from crane_msgs.srv import PlanMove
 
-    latched = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    # the newest joint_states only (its stamp is the run's sim time): one kept, so a look takes one
+    newest = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
     plant = "drive_bridge" if spec.plant == "modbus" else "sim_node"  # the node that publishes joint_states
-    joints = ros.collect(JointState, "/crane/joint_states", latched)
+    joints: list = []  # [the newest JointState]
+    taken = [0]  # callbacks of these subscriptions (_look)
+
+    def on_joints(msg) -> None:
+        joints[:] = [msg]
+        taken[0] += 1
+    ros.node.create_subscription(JointState, "/crane/joint_states", on_joints, newest)
     first_tracking: list[float] = []  # sim time of the controller's first TRACKING step (the plan's t = 0)
     last_status: list = []  # the newest ControllerStatus
 
@@ -312,13 +347,15 @@ def _execute(spec: RunSpec, harness: Harness, ros, res: RunResult, startup_timeo
         if not first_tracking and msg.state == ControllerStatus.STATE_TRACKING:
             first_tracking.append(_stamp_s(msg))
         last_status[:] = [msg]
-    ros.node.create_subscription(ControllerStatus, "/crane/controller/status", on_status, 50)
+        taken[0] += 1
+    # every status until the first TRACKING one (its stamp is the plan's t = 0), then only the newest (below)
+    status_sub = ros.node.create_subscription(ControllerStatus, "/crane/controller/status", on_status, 50)
     estimate_valid: list[bool] = []
 
     def on_sway(msg) -> None:
         if msg.valid and not estimate_valid:
             estimate_valid.append(True)
-    ros.node.create_subscription(SwayEstimate, "/crane/sway", on_sway, 50)
+    sway_sub = ros.node.create_subscription(SwayEstimate, "/crane/sway", on_sway, 50)
     plan_client = ros.node.create_client(PlanMove, "/crane/plan_move")
     action = ActionClient(ros.node, ExecuteMove, "/crane/execute_move")
     _wait(ros, harness, lambda: bool(joints), startup_timeout_s, "joint_states", plant)
@@ -420,6 +457,10 @@ def _execute(spec: RunSpec, harness: Harness, ros, res: RunResult, startup_timeo
         _check(harness)
         ros.executor.spin_once(timeout_sec=0.05)
     info["move_start"] = first_tracking[0] if first_tracking else t_accept_sim
+    if first_tracking:  # from here on the newest status is all the runner reads (the outcome of a lost response)
+        ros.node.destroy_subscription(status_sub)
+        ros.node.create_subscription(ControllerStatus, "/crane/controller/status", on_status, 1)
+    ros.node.destroy_subscription(sway_sub)  # read for a valid estimate before the goal only
     _set_run_info(ros, harness, info, startup_timeout_s)
     wall_budget = 60.0 + 10.0 * (plan.duration + extra)
     if rf is None:  # the goal response was lost; the move runs (see above)
@@ -433,7 +474,7 @@ def _execute(spec: RunSpec, harness: Harness, ros, res: RunResult, startup_timeo
             os.killpg(victim.pid, signal.SIGKILL)
             kill_after_s = None
         _check(harness)
-        ros.executor.spin_once(timeout_sec=0.05)
+        _look(ros, taken)
         if time.monotonic() - t_move > wall_budget:
             raise NodeFailure("controller_node", f"no execute_move result within {wall_budget:.0f} s",
                               next(p for p in harness.procs if p.name == "controller_node").tail(30))
@@ -449,13 +490,12 @@ def _execute(spec: RunSpec, harness: Harness, ros, res: RunResult, startup_timeo
         from crane_description.physics import pendulum_period
         t_needed = max(t_accept_sim, info["move_start"]) + plan.duration + 3.0 * pendulum_period(actual) * 1.1 + 0.5
         _wait(ros, harness, lambda: _stamp_s(joints[-1]) >= t_needed, wall_budget,
-              f"sim time {t_needed:.1f} s (the residual window)", plant)
+              f"sim time {t_needed:.1f} s (the residual window)", plant, taken)
     res.loop_wall_s = time.monotonic() - t_move
     res.sim_s = _stamp_s(joints[-1]) - t_accept_sim
     res.ok = True
     res.message = r.message
-    _check(harness)
-    ros.spin_for(0.3)  # the last messages reach the recorder
+    _check(harness)  # (the last messages reach the recorder in its drain when it is stopped: run_one)
     if not rec.alive():
         raise NodeFailure("record", f"exited with code {rec.popen.returncode}", rec.tail(30))
 

@@ -64,6 +64,10 @@ MODBUS_RUN_TIMEOUTS: dict[str, dict[str, float]] = {
 }
 
 
+#: the processes of a ``plant: modbus`` run's plant (:func:`plant_processes`): they run on the wall clock
+MODBUS_PLANT = ("vfd_sim", "drive_bridge")
+
+
 def plant_processes(spec: RunSpec, port: int) -> list[tuple[str, str, dict, str]]:
     """(package, executable, parameters, process name) of the plant side of a run, in start order: sim_node, or
     vfd_sim (the plant parameters of :func:`sim_params`, Modbus TCP on 127.0.0.1:``port``) and drive_bridge."""
@@ -73,6 +77,7 @@ def plant_processes(spec: RunSpec, port: int) -> list[tuple[str, str, dict, str]
     from crane_drive_sim.stack import plant_processes as bridge_plant
 
     procs = bridge_plant(spec.crane, port, plant_params=plant_params_of(sim_params(spec)))
+    assert tuple(p.executable for p in procs) == MODBUS_PLANT
     return [(p.package, p.executable, {**p.params, **MODBUS_RUN_TIMEOUTS[p.executable]}, p.executable)
             for p in procs]
 
