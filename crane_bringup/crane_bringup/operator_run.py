@@ -104,15 +104,8 @@ def execute(spec: RunSpec, harness, ros, res, startup_timeout_s: float, session:
 
     from .runner import NodeFailure, _check, _stamp_s, _wait, recording, wait_recorder
 
-    # the newest joint_states only (its stamp is the session's sim time), read by looks (runner._look)
-    latest = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
-    joints: list = []
-    taken = [0]
-
-    def on_joints(msg) -> None:
-        joints[:] = [msg]
-        taken[0] += 1
-    ros.node.create_subscription(JointState, "/crane/joint_states", on_joints, latest)
+    latched = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    joints = ros.collect(JointState, "/crane/joint_states", latched)
     states: dict[int, tuple[float, str]] = {}  # controller state -> (first sim time, its message)
 
     newest = [-1.0]  # sim time of the newest status taken
@@ -120,7 +113,6 @@ def execute(spec: RunSpec, harness, ros, res, startup_timeout_s: float, session:
     def on_status(msg) -> None:
         states.setdefault(int(msg.state), (_stamp_s(msg), msg.message))
         newest[0] = max(newest[0], _stamp_s(msg))
-        taken[0] += 1
     # the controller's status history (transient local, 500 deep): the states from its first step, however late
     # this subscription matches (the lockstep loop runs as soon as the controller answers)
     history = QoSProfile(depth=500, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -139,13 +131,13 @@ def execute(spec: RunSpec, harness, ros, res, startup_timeout_s: float, session:
     t_start = time.monotonic()
     sim0 = _stamp_s(joints[-1])
     _wait(ros, harness, lambda: _stamp_s(joints[-1]) >= t_end, 60.0 + 10.0 * t_end,
-          f"sim time {t_end:.1f} s (the script's end and the last release's residual window)", "sim_node", taken)
+          f"sim time {t_end:.1f} s (the script's end and the last release's residual window)", "sim_node")
     res.loop_wall_s = time.monotonic() - t_start
     res.sim_s = _stamp_s(joints[-1]) - sim0
     # the statuses come on their own topic: the ones up to the end may still be queued here (a clean-clone CI run
     # judged "never entered MANUAL" while they were); judged once they are taken
     _wait(ros, harness, lambda: newest[0] >= t_end - 2.5 * spec.control_period, 30.0,
-          f"the controller's statuses up to t = {t_end:.1f} s", "controller_node", taken)
+          f"the controller's statuses up to t = {t_end:.1f} s", "controller_node")
     fault = states.get(ControllerStatus.STATE_FAULT)
     manual = states.get(ControllerStatus.STATE_MANUAL)
     if fault is not None:

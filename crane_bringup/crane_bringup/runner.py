@@ -253,10 +253,6 @@ def _run_one(spec: RunSpec, bag_dir: str, domain: int, log_dir: str, startup_tim
     try:
         from crane_testing.harness import RosProbe
 
-        # the probe first: its DDS participant then exists when the nodes' participants start announcing
-        # themselves, and it learns of their endpoints at once (created after them, it waited up to ~3 s for
-        # the estimator's sway publisher: the nodes' periodic announcements)
-        ros = RosProbe(domain, name="run_scenario", executor=os.environ.get("CRANE_RUNNER_EXECUTOR", "single"))
         port = 0
         if spec.plant == "modbus":
             from crane_drive_sim.stack import free_port
@@ -276,6 +272,7 @@ def _run_one(spec: RunSpec, bag_dir: str, domain: int, log_dir: str, startup_tim
             session = prepare(spec, res.bag)
         harness.start("crane_bringup", "record", name="record",
                       params=session.recorder if session else stack.recorder_params(spec, res.bag))
+        ros = RosProbe(domain, name="run_scenario", executor=os.environ.get("CRANE_RUNNER_EXECUTOR", "single"))
         if session is not None:
             from .operator_run import execute
 
