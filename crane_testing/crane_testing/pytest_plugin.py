@@ -71,8 +71,9 @@ def pytest_collection_modifyitems(config, items):
 
     Every test stays with its module, so a module-scoped fixture (a DDS stack) is built once and a module's DDS
     stack never runs beside itself; the tests marked ``alone`` (nodes on the wall clock) are all in one unit, so
-    two of them never run at once. An explicit ``xdist_group`` mark wins. Without xdist the marks do nothing.
-    (``./crane test`` runs the ``alone`` tests in a phase of their own, with nothing beside them, collecting only
+    two of them never run at once, unless ``CRANE_ALONE_UNITS=module``: then per module as well. An explicit
+    ``xdist_group`` mark wins. Without xdist the marks do nothing. (``./crane test`` runs the ``alone`` tests in a
+    phase of their own, with nothing of the CPU-bound phase 1 beside them, two modules at a time, collecting only
     the files ``CRANE_ALONE_FILES`` lists: a test marked ``alone`` in any other file is a usage error.)
 
     The modules with DDS tests come first (stable otherwise): they are the long units — one of them is a single
@@ -88,10 +89,12 @@ def pytest_collection_modifyitems(config, items):
         if missed:
             raise pytest.UsageError(f"tests marked alone in {', '.join(missed)}, a file ./crane test's phase 2 would "
                                     "not collect: it lists the test files with 'mark.alone' in their text")
+    alone_by_module = os.environ.get("CRANE_ALONE_UNITS") == "module"  # ./crane test's phase 2: two at a time
     for item in items:
         if item.get_closest_marker("xdist_group") is not None:
             continue
-        group = "alone" if item.get_closest_marker("alone") is not None else item.nodeid.split("::", 1)[0]
+        alone = item.get_closest_marker("alone") is not None and not alone_by_module
+        group = "alone" if alone else item.nodeid.split("::", 1)[0]
         item.add_marker(pytest.mark.xdist_group(group))
     dds_modules = {item.nodeid.split("::", 1)[0] for item in items if item.get_closest_marker("dds") is not None}
     items.sort(key=lambda item: item.nodeid.split("::", 1)[0] not in dds_modules)

@@ -29,20 +29,27 @@ MODULE = textwrap.dedent("""
 """)
 
 
+def _run_inner(tmp_path, *args: str, **extra_env: str) -> list[dict]:
+    """The inner suite on 2 xdist workers with the plugin; the rows its tests logged."""
+    log = tmp_path / "who.jsonl"
+    env = {**os.environ, "WHO_RAN": str(log), **extra_env}
+    env.pop("CI", None)
+    env.pop("CRANE_ALONE_FILES", None)  # ./crane test's list of the outer suite's files
+    if "CRANE_ALONE_UNITS" not in extra_env:
+        env.pop("CRANE_ALONE_UNITS", None)
+    run = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "crane_testing.pytest_plugin", "-p",
+                          "no:cacheprovider", "-n", "2", "--dist", "loadgroup", "--no-loadscope-reorder", *args,
+                          str(tmp_path)], capture_output=True, text=True, env=env, cwd=tmp_path, timeout=120)
+    assert run.returncode == 0, run.stdout + run.stderr
+    return [json.loads(line) for line in log.read_text().splitlines()]
+
+
 def test_alone_tests_share_one_worker_and_modules_stay_whole(tmp_path):
     for m in "abc":  # c has DDS tests (the long units): it is among the first two units the workers start
         mark = "pytestmark = pytest.mark.dds" if m == "c" else ""
         (tmp_path / f"test_inner_{m}.py").write_text(MODULE.format(m=m, mark=mark))
     (tmp_path / "pytest.ini").write_text("[pytest]\nmarkers =\n    alone: alone\n    dds: dds\n")
-    log = tmp_path / "who.jsonl"
-    env = {**os.environ, "WHO_RAN": str(log)}
-    env.pop("CI", None)
-    env.pop("CRANE_ALONE_FILES", None)  # ./crane test's list of the outer suite's files
-    run = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "crane_testing.pytest_plugin", "-p",
-                          "no:cacheprovider", "-n", "2", "--dist", "loadgroup", "--no-loadscope-reorder", str(tmp_path)],
-                         capture_output=True, text=True, env=env, cwd=tmp_path, timeout=120)
-    assert run.returncode == 0, run.stdout + run.stderr
-    rows = [json.loads(line) for line in log.read_text().splitlines()]
+    rows = _run_inner(tmp_path)
     assert len(rows) == 18
     alone_workers = {r["worker"] for r in rows if r["test"].startswith("alone")}
     assert len(alone_workers) == 1 and alone_workers != {"main"}, alone_workers
@@ -78,3 +85,16 @@ def test_an_alone_test_outside_the_phase_2_file_list_is_a_usage_error(tmp_path):
     assert "test_inner_a.py," not in bad.stderr + bad.stdout
     good = run(["test_inner_a.py", "test_inner_b.py"])
     assert good.returncode == 0 and "6 passed" in good.stdout, good.stdout + good.stderr
+
+
+def test_phase_2_runs_alone_modules_two_at_a_time_each_whole(tmp_path):
+    """./crane test's phase 2 (CRANE_ALONE_UNITS=module, -m alone): each module's alone tests stay on one worker,
+    and two modules run at once (the tests log overlapping times on both workers)."""
+    for m in "abcd":
+        (tmp_path / f"test_inner_{m}.py").write_text(MODULE.format(m=m, mark=""))
+    (tmp_path / "pytest.ini").write_text("[pytest]\nmarkers =\n    alone: alone\n    dds: dds\n")
+    rows = _run_inner(tmp_path, "-m", "alone", CRANE_ALONE_UNITS="module")
+    assert len(rows) == 12 and all(r["test"].startswith("alone") for r in rows)
+    for m in "abcd":
+        assert len({r["worker"] for r in rows if r["test"].startswith(f"alone_{m}")}) == 1, m
+    assert len({r["worker"] for r in rows}) == 2
