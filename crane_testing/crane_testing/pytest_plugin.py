@@ -73,7 +73,8 @@ def pytest_collection_modifyitems(config, items):
     stack never runs beside itself; the tests marked ``alone`` (nodes on the wall clock) are all in one unit, so
     two of them never run at once, unless ``CRANE_ALONE_UNITS=module``: then per module as well. An explicit
     ``xdist_group`` mark wins. Without xdist the marks do nothing. (``./crane test`` runs the ``alone`` tests in a
-    phase of their own, with nothing of the CPU-bound phase 1 beside them, two modules at a time, collecting only
+    phase of their own, with nothing of the CPU-bound phase 1 beside them, one at a time unless
+    ``CRANE_ALONE_WORKERS`` says more, collecting only
     the files ``CRANE_ALONE_FILES`` lists: a test marked ``alone`` in any other file is a usage error.)
 
     The modules with DDS tests come first (stable otherwise): they are the long units — one of them is a single
