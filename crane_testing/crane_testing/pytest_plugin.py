@@ -90,7 +90,7 @@ def pytest_collection_modifyitems(config, items):
         if missed:
             raise pytest.UsageError(f"tests marked alone in {', '.join(missed)}, a file ./crane test's phase 2 would "
                                     "not collect: it lists the test files with 'mark.alone' in their text")
-    alone_by_module = os.environ.get("CRANE_ALONE_UNITS") == "module"  # ./crane test's phase 2: two at a time
+    alone_by_module = os.environ.get("CRANE_ALONE_UNITS") == "module"  # ./crane test's phase 2
     for item in items:
         if item.get_closest_marker("xdist_group") is not None:
             continue
