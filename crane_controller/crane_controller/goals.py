@@ -30,6 +30,9 @@ class GoalRunner:
     def __init__(self, node) -> None:
         self.node = node
         self.handle = None  #: the running goal
+        #: the goals being planned (accepted, waiting for plan_move): id -> why it must not start once planned
+        #: ('' while it may). A second goal, the stop service and a cancel can come while the planner answers.
+        self.planning: dict[bytes, str] = {}
         self.monitor: MoveMonitor | None = None
         self.done: Future | None = None
         self.abort_reason = ""  #: a stop that ends the goal (stop service, timeout) once the crane is at rest
@@ -55,7 +58,8 @@ class GoalRunner:
             # stop would skip the FAULT's acknowledgement
             return (f"a controlled stop is running (STOPPING: {core.message or 'stop requested'}); send the goal once "
                     "the controller is IDLE (preempt replaces a running goal, not a stop)")
-        if (self.handle is not None or core.state in (TRACKING, STOPPING)) and not goal.preempt:
+        busy = self.handle is not None or any(not why for why in self.planning.values())
+        if (busy or core.state in (TRACKING, STOPPING)) and not goal.preempt:
             return "a move is active (send the goal with preempt: true to replace it)"
         if core.needs_sway and not n.sway_ready():
             return "no valid sway estimate yet (the law feeds the sway back: start the estimator and wait for it)"
@@ -69,6 +73,9 @@ class GoalRunner:
             return self._abort_now(gh, result, f"rejected: {why}")
         if self.handle is not None:  # preempting: the running goal ends now
             self.finish(False, "preempted by a new goal")
+        self._end_planning("preempted by a new goal (while it was being planned)")
+        key = bytes(gh.goal_id.uuid)
+        self.planning[key] = ""
         try:
             if goal.trajectory.points:
                 ref = trajectory_to_reference(goal.trajectory, n.crane, goal.reference.rope_length,
@@ -77,6 +84,15 @@ class GoalRunner:
                 ref = await self._plan(goal)
         except (ReferenceError, ValueError) as exc:
             return self._abort_now(gh, result, f"invalid goal: {exc}")
+        finally:
+            ended = self.planning.pop(key)
+        if gh.is_cancel_requested:  # canceled while the planner answered: the crane has not moved for it
+            gh.canceled()
+            result.message = "canceled: while it was being planned (the crane did not move for it)"
+            n.get_logger().info(f"execute_move: ended: {result.message}")
+            return result
+        if ended:
+            return self._abort_now(gh, result, ended)
         if n.meas is None:
             return self._abort_now(gh, result, "rejected: joint_states were lost while planning")
         if n.core.state == MANUAL:
@@ -181,9 +197,17 @@ class GoalRunner:
             n.core.stop(t, n.meas, self.abort_reason, cause=StopCause.MOVE_TIMEOUT)
 
     def stop_requested(self, why: str) -> None:
-        """The stop service: the goal ends (aborted) once the controlled stop is over."""
+        """The stop service: the goal ends (aborted) once the controlled stop is over; a goal being planned ends
+        when its plan comes, without moving the crane."""
         if self.handle is not None:
             self.abort_reason = why
+        self._end_planning(f"{why} (while the goal was being planned)")
+
+    def _end_planning(self, why: str) -> None:
+        """The goals being planned end with ``why`` once their plan comes (a reason already given stays)."""
+        for key, given in self.planning.items():
+            if not given:
+                self.planning[key] = why
 
     def finish(self, success: bool, message: str, canceled: bool = False, result=None) -> None:
         gh, done = self.handle, self.done

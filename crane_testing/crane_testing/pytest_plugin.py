@@ -31,8 +31,11 @@ def harness(request):
 
 
 @pytest.fixture(scope="module")
-def ros(harness):
-    probe = RosProbe(harness.domain_id, executor=os.environ.get("CRANE_PROBE_EXECUTOR", "single"))
+def ros(harness, request):
+    """The test's probe node. Its executor: ``CRANE_PROBE_EXECUTOR`` if set, else the module's
+    ``PROBE_EXECUTOR`` if it has one, else "single" (RosProbe's choices)."""
+    executor = os.environ.get("CRANE_PROBE_EXECUTOR") or getattr(request.module, "PROBE_EXECUTOR", "single")
+    probe = RosProbe(harness.domain_id, executor=executor)
     yield probe
     probe.close()
 

@@ -1,6 +1,7 @@
 """controller_node over DDS with sim_node, estimator_node and planner_node, each its own process (lockstep):
 execute_move plans through plan_move and completes, the result's residual sway matches the sim's truth; cancel
-stops under control; a goal while moving is rejected; invalid trajectories are rejected naming the problem."""
+stops under control; a goal while another is planned or moving is rejected; the stop service and a preempting
+goal reach the running move; invalid trajectories are rejected naming the problem."""
 import math
 
 import pytest
@@ -16,12 +17,20 @@ from crane_msgs.msg import ControllerStatus, CraneState  # noqa: E402
 pytestmark = pytest.mark.dds
 CRANE = "hoang_lab"
 PERIOD = 2 * math.pi / math.sqrt(9.81 / 1.2)
+#: The sim paced at real time, not as fast as it can: a cancel, a preempting goal and the stop service travel on
+#: the wall clock and must reach a move that is still running, and this probe (not in the loop) must take every
+#: state and status it judges. At 0 (~1000 steps/s) or 2.0 the probe fell behind for good on a loaded machine
+#: (a clean-clone CI run: 4 failures; 24 busy processes beside it: 1-5 failures) and judged stale data.
+REAL_TIME_FACTOR = 1.0
+#: rclpy's EventsExecutor for this module's probe: ~6x less CPU per message than the SingleThreadedExecutor
+#: (docs/performance.md); with the latter, 24 busy processes beside it still made it late (2 failures of 9).
+PROBE_EXECUTOR = "events"
 
 
 @pytest.fixture(scope="module")
 def stack(harness, ros):
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-    harness.start("crane_sim", "sim_node", params={"real_time_factor": 0.0, "crane": CRANE, "control_period": 0.01, "seed": 1,
+    harness.start("crane_sim", "sim_node", params={"real_time_factor": REAL_TIME_FACTOR, "crane": CRANE, "control_period": 0.01, "seed": 1,
                                                    "cmd_timeout_s": 30.0})
     harness.start("crane_estimator", "estimator_node", params={"crane": CRANE, "method": "pendulum"})
     harness.start("crane_planner", "planner_node", params={"crane": CRANE})
@@ -113,31 +122,38 @@ def test_execute_move_plans_completes_and_reports_the_true_residual(ros, stack, 
 
 def test_goal_while_moving_is_rejected_and_cancel_stops_under_control(ros, stack):
     client, status, truth = stack
-    # a long move (1.5 m, ~4 s of sim): the refused second goal and the cancel travel on the wall clock, and a
-    # short one (0.2 m once) could end before the cancel reached it on a loaded machine
     start = truth[-1].trolley if truth else 0.0
-    gh = _send(ros, client, ExecuteMove.Goal(method="zvd", goal_trolley=start + 1.5 if start < 2.5 else start - 1.5))
+    gh = _send(ros, client, ExecuteMove.Goal(method="zvd", goal_trolley=start + 2.0 if start < 2.0 else start - 2.0))
     assert gh.accepted
-    ros.spin_until(lambda: status[-1].state == ControllerStatus.STATE_TRACKING, 20, "tracking")
-    ros.spin_until(lambda: abs(truth[-1].trolley_velocity) > 0.2, 30, "the trolley moving")
     second = _send(ros, client, ExecuteMove.Goal(method="zvd", goal_trolley=1.0))
     refused = _result(ros, second, 20)  # no preempt asked: refused, and the client is told why
     assert refused.status == 6 and refused.result.message.startswith("rejected: a move is active")
+    ros.spin_until(lambda: abs(truth[-1].trolley_velocity) > 0.2, 30, "the trolley moving")
     n0 = len(status)
     cancel = gh.cancel_goal_async()
     ros.spin_until(cancel.done, 10, "cancel response")
     res = _result(ros, gh, 60)
-    assert res.status == 5  # action_msgs/GoalStatus.STATUS_CANCELED
+    assert res.status == 5, res.result.message  # action_msgs/GoalStatus.STATUS_CANCELED
     assert "canceled" in res.result.message
-    stopping = [_stamp(s) for s in status[n0:] if s.state == ControllerStatus.STATE_STOPPING]
-    assert stopping and "goal canceled" in [s.message for s in status[n0:]
-                                            if s.state == ControllerStatus.STATE_STOPPING][0]
-    ros.spin_until(lambda: status[-1].state == ControllerStatus.STATE_IDLE, 10, "idle after the stop")
-    t0, t1 = stopping[0], stopping[-1]
+    stopping = ControllerStatus.STATE_STOPPING
+    _wait_stop_statuses(ros, status, n0)
+    stops = [s for s in status[n0:] if s.state == stopping]
+    assert "goal canceled" in stops[0].message
+    ros.spin_until(lambda: status[-1].state == ControllerStatus.STATE_IDLE, 20, "idle after the stop")
+    t0, t1 = _stamp(stops[0]), _stamp(stops[-1])
+    ros.spin_until(lambda: _stamp(truth[-1]) >= t1 + 0.02, 20, "state_truth up to the stop's end")
     v = [(_stamp(m), m.trolley_velocity) for m in truth if t0 - 0.02 <= _stamp(m) <= t1 + 0.02]
     acc = [abs(b[1] - a[1]) / (b[0] - a[0]) for a, b in zip(v, v[1:]) if b[0] > a[0]]
     assert max(acc) <= 1.0 * 1.3  # decelerated at about hoang_lab's 1 m/s² limit (force drive tracking lag)
     assert abs(v[0][1]) > 0.1 and abs(v[-1][1]) < 0.05  # it was moving; at rest when the stop ends
+
+
+def _wait_stop_statuses(ros, status, since: int) -> None:
+    """The result travels on its own topic and can come before this probe has taken the stop's statuses (a
+    clean-clone CI run with 3 workers had none of them yet): wait for STOPPING, then a status after it."""
+    stopping = ControllerStatus.STATE_STOPPING
+    ros.spin_until(lambda: any(s.state == stopping for s in status[since:]) and status[-1].state != stopping, 30,
+                   "the stop's statuses")
 
 
 def test_preempting_goal_replaces_the_running_one(ros, stack):
@@ -165,13 +181,9 @@ def test_stop_service_stops_a_move_and_aborts_the_goal(ros, stack):
     assert r.success, r.message
     res = _result(ros, gh, 60)
     assert res.status == 6 and "stopped by the stop service" in res.result.message
-    # the result can come before the probe has taken the statuses of the stop: the sim runs ~10x real time, and
-    # the probe takes one message per reader per spin (a clean-clone CI run with 3 workers had none of them yet)
-    stopping = ControllerStatus.STATE_STOPPING
-    ros.spin_until(lambda: any(s.state == stopping for s in status[n0:]) and status[-1].state != stopping, 30,
-                   "the stop's statuses")
-    msgs = [s.message for s in status[n0:] if s.state == stopping]
-    assert msgs and msgs[0] == "stopped by the stop service"
+    _wait_stop_statuses(ros, status, n0)
+    msgs = [s.message for s in status[n0:] if s.state == ControllerStatus.STATE_STOPPING]
+    assert msgs[0] == "stopped by the stop service"
     ros.spin_until(lambda: status[-1].state == ControllerStatus.STATE_IDLE, 20, "idle after the stop")
 
 
