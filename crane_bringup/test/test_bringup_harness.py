@@ -19,7 +19,10 @@ def _environ(pid: int, timeout_s: float = 10.0) -> dict:
         time.sleep(0.05)
 
 
-def test_two_processes_exchange_crane_state(harness):
+def test_two_processes_exchange_crane_state(harness, monkeypatch):
+    # executed, not forked by the zygote (crane_testing.zygote): /proc/<pid>/environ shows the environment of an
+    # exec, and a forked process's is the fork server's
+    monkeypatch.setenv("CRANE_ZYGOTE", "0")
     echo = harness.start("crane_bringup", "topic_echo", "/smoke/state", "crane_msgs/msg/CraneState",
                          "--count", "1", "--json", "--timeout-s", "30")
     pub = harness.start("crane_bringup", "topic_pub", "/smoke/state", "crane_msgs/msg/CraneState",

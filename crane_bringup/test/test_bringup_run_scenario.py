@@ -146,7 +146,9 @@ def test_ctrl_c_stops_the_run_in_progress_and_exits_130(harness, tmp_path):
     logs = tmp_path / "logs"
     proc = subprocess.Popen([str(CRANE), "run", "crane_bringup", "run_scenario", str(f), "--out", str(tmp_path / "bags"),
                              "--logs", str(logs)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            env=harness.env({"CRANE_DOMAIN_BASE": str(harness.domain_id)}), cwd=str(ROOT),
+                            # its nodes executed (not forked by the zygote): they are its children, found below
+                            env=harness.env({"CRANE_DOMAIN_BASE": str(harness.domain_id), "CRANE_ZYGOTE": "0"}),
+                            cwd=str(ROOT),
                             start_new_session=True,  # SIGINT at its default, as a terminal's job has it
                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     try:

@@ -129,10 +129,16 @@ def _launcher(package: str, executable: str) -> list[str]:
     return [str(CRANE), "run", package, executable]
 
 
+def _zygote():
+    from .zygote import client  # CRANE_ZYGOTE=1: forked from a process with the imports done (zygote.py)
+
+    return client()
+
+
 @dataclass
 class Proc:
     name: str
-    popen: subprocess.Popen
+    popen: Any  #: subprocess.Popen, or zygote.ZygotePopen for a forked one (poll, wait, pid, returncode)
     log_path: Path
     stopped_by_us: bool = False
     started: float = field(default_factory=time.monotonic)
@@ -188,9 +194,13 @@ class Harness:
         self.log_dir.mkdir(parents=True, exist_ok=True)
         log_path = self.log_dir / f"{name}-{len(self.procs)}.log"
         log = open(log_path, "wb")
-        popen = subprocess.Popen(argv, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
-                                 env=self.env(env), cwd=str(ROOT), start_new_session=True)
         log.close()
+        zygote = _zygote()
+        popen = None if zygote is None else zygote.spawn(argv, self.env(env), str(ROOT), str(log_path))
+        if popen is None:
+            with open(log_path, "ab") as log:
+                popen = subprocess.Popen(argv, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+                                         env=self.env(env), cwd=str(ROOT), start_new_session=True)
         proc = Proc(name, popen, log_path)
         self.procs.append(proc)
         return proc

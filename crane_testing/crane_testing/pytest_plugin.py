@@ -17,6 +17,16 @@ from .harness import Harness, RosProbe, domain_for, release_domain
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 
 
+@pytest.hookimpl(tryfirst=True)
+def pytest_configure(config):
+    """With ``CRANE_ZYGOTE=1``: one fork server for the whole run, started here, before pytest-xdist starts its
+    workers, so they and the tools they run (``run_scenario``) inherit its socket (crane_testing.zygote)."""
+    if os.environ.get("CRANE_ZYGOTE") == "1" and not os.environ.get("PYTEST_XDIST_WORKER"):
+        from .zygote import client
+
+        client()
+
+
 @pytest.fixture(scope="module")
 def harness(request):
     module = request.module.__name__

@@ -1,0 +1,265 @@
+"""A fork server for the harness (``CRANE_ZYGOTE=1``, set by ``./crane test``): node processes are forked from
+one Python process that has already imported their modules, instead of each starting a new interpreter.
+
+Why: a node process spends 0.45-0.8 s of CPU importing numpy, rclpy, scipy and its own modules before it does
+anything, and the test suite starts a few hundred of them on a 2-core machine whose test phase is bound by
+CPU. Forked from a process that has imported them once, a node starts with those imports done.
+
+What a forked node gets is what :class:`~crane_testing.harness.Harness` gives an executed one: its own session
+(``setsid``: stopped by PID with a signal to its group), stdout and stderr in its log file, stdin from
+/dev/null, the request's environment, working directory and ``sys.argv``; then it runs the executable's console
+entry point (``module:function``, read from the installed script and the package's metadata) and exits as the
+interpreter exits (``atexit`` handlers run). Nothing of the DDS stack exists before the fork: the server only
+imports (rclpy's context, Fast DDS participants and their threads are created in the child), and it runs no
+threads of its own (``OPENBLAS_NUM_THREADS=1``, as ``./crane`` exports it, keeps numpy's from existing too).
+
+Protocol: one JSON request per line on a Unix socket (``CRANE_ZYGOTE_SOCKET``), one JSON answer per line:
+``{"pid": N}`` or ``{"error": "..."}`` (the caller then executes the program the usual way). The server is
+the parent of the nodes, so it reaps them and writes each exit status (``subprocess`` convention: negative =
+killed by that signal) to ``<status_dir>/<pid>``. It exits when the process that started it is gone.
+
+Processes started by a process that inherits ``CRANE_ZYGOTE_SOCKET`` (``run_scenario`` run by a test) use the
+same server. Not for deployments: ``./crane run`` and ``ros2 run`` execute the installed program.
+"""
+from __future__ import annotations
+
+import importlib
+import importlib.metadata
+import json
+import os
+import re
+import select
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+_SCRIPT = re.compile(r"EASY-INSTALL-ENTRY-SCRIPT: '([^']+)','console_scripts','([^']+)'")
+
+
+def entry_point(script: str) -> str | None:
+    """``module:function`` of an installed console script (setuptools' entry script), None if it is not one."""
+    try:
+        head = Path(script).read_text(errors="replace")[:2000]
+    except OSError:
+        return None
+    m = _SCRIPT.search(head)
+    if m is None or not head.startswith(f"#!{sys.executable}\n"):  # another interpreter: execute it instead
+        return None
+    try:
+        eps = importlib.metadata.distribution(m.group(1)).entry_points
+    except importlib.metadata.PackageNotFoundError:
+        return None
+    found = [ep.value for ep in eps if ep.group == "console_scripts" and ep.name == m.group(2)]
+    return found[0] if found else None
+
+
+# ---- server -------------------------------------------------------------------------------------------------
+def _status(code: int) -> int:
+    return -os.WTERMSIG(code) if os.WIFSIGNALED(code) else os.WEXITSTATUS(code)
+
+
+def _reap(status_dir: str) -> None:
+    while True:
+        try:
+            pid, code = os.waitpid(-1, os.WNOHANG)
+        except ChildProcessError:
+            return
+        if pid == 0:
+            return
+        tmp = os.path.join(status_dir, f".{pid}")
+        with open(tmp, "w") as f:
+            f.write(str(_status(code)))
+        os.replace(tmp, os.path.join(status_dir, str(pid)))
+
+
+def _serve(sock_path: str, status_dir: str) -> dict | None:
+    """Answer requests until the owner is gone (returns None) or, in a forked child, return its request."""
+    owner = os.getppid()
+    listener = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+    listener.bind(sock_path)
+    listener.listen(64)
+    clients: dict[socket.socket, bytes] = {}
+    entries: dict[str, str | None] = {}
+    while os.getppid() == owner:
+        ready, _, _ = select.select([listener, *clients], [], [], 0.05)
+        _reap(status_dir)
+        for s in ready:
+            if s is listener:
+                conn, _ = listener.accept()
+                clients[conn] = b""
+                continue
+            data = s.recv(1 << 20)
+            if not data:  # that client is gone (a run_scenario that ended): the others stay served
+                del clients[s]
+                s.close()
+                continue
+            clients[s] += data
+            while b"\n" in clients[s]:
+                line, clients[s] = clients[s].split(b"\n", 1)
+                req = json.loads(line)
+                script = req["argv"][0]
+                if script not in entries:
+                    entries[script] = entry_point(script)
+                entry = entries[script]
+                answer: dict
+                if entry is None:
+                    answer = {"error": f"{script}: not a console script of this interpreter"}
+                else:
+                    try:
+                        importlib.import_module(entry.split(":")[0])  # once, here: every fork has it
+                    except Exception as exc:  # noqa: BLE001 - the caller executes it instead and sees the error
+                        entries[script] = None
+                        answer = {"error": f"importing {entry}: {exc!r}"}
+                    else:
+                        pid = os.fork()
+                        if pid == 0:
+                            listener.close()
+                            for c in clients:
+                                c.close()
+                            req["entry"] = entry
+                            return req
+                        answer = {"pid": pid}
+                s.sendall((json.dumps(answer) + "\n").encode())
+    return None
+
+
+def _become(req: dict) -> None:
+    """In the forked child: the process the harness would have executed."""
+    os.setsid()
+    log = os.open(req["log"], os.O_WRONLY | os.O_CREAT | os.O_APPEND, 0o644)
+    null = os.open(os.devnull, os.O_RDONLY)
+    os.dup2(null, 0)
+    os.dup2(log, 1)
+    os.dup2(log, 2)
+    os.close(log)
+    os.close(null)
+    for sig in (signal.SIGTERM, signal.SIGCHLD, signal.SIGHUP):
+        signal.signal(sig, signal.SIG_DFL)
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    os.chdir(req["cwd"])
+    os.environ.clear()
+    os.environ.update(req["env"])
+    sys.argv = list(req["argv"])
+
+
+def main() -> None:
+    sock_path, status_dir = sys.argv[1], sys.argv[2]
+    req = _serve(sock_path, status_dir)
+    if req is None:
+        return
+    _become(req)
+    module, func = req["entry"].split(":")
+    fn = importlib.import_module(module)
+    for part in func.split("."):
+        fn = getattr(fn, part)
+    sys.exit(fn())
+
+
+# ---- client -------------------------------------------------------------------------------------------------
+class ZygotePopen:
+    """The parts of ``subprocess.Popen`` the harness uses, for a process the server forked."""
+
+    def __init__(self, args: list[str], pid: int, status_dir: str):
+        self.args, self.pid, self._status = args, pid, os.path.join(status_dir, str(pid))
+        self.returncode: int | None = None
+
+    def _read(self) -> int | None:
+        try:
+            with open(self._status) as f:
+                return int(f.read())
+        except FileNotFoundError:
+            return None
+
+    def poll(self) -> int | None:
+        if self.returncode is None:
+            self.returncode = self._read()
+        if self.returncode is None and not os.path.exists(f"/proc/{self.pid}"):
+            # reaped: the server writes the status right after its waitpid (give it 2 s), else it died and
+            # init reaped the process
+            deadline = time.monotonic() + 2.0
+            while self.returncode is None and time.monotonic() < deadline:
+                time.sleep(0.01)
+                self.returncode = self._read()
+            if self.returncode is None:
+                self.returncode = 255
+        return self.returncode
+
+    def wait(self, timeout: float | None = None) -> int:
+        deadline = None if timeout is None else time.monotonic() + timeout
+        while self.poll() is None:
+            if deadline is not None and time.monotonic() >= deadline:
+                raise subprocess.TimeoutExpired(self.args, timeout)
+            time.sleep(0.01)
+        return self.returncode
+
+
+class Zygote:
+    """A connection to the server (started by this process if ``CRANE_ZYGOTE_SOCKET`` names none)."""
+
+    def __init__(self) -> None:
+        path = os.environ.get("CRANE_ZYGOTE_SOCKET")
+        self.server: subprocess.Popen | None = None
+        if path is None:
+            tmp = tempfile.mkdtemp(prefix="crane-zygote-")
+            path, status = os.path.join(tmp, "socket"), os.path.join(tmp, "status")
+            os.mkdir(status)
+            env = dict(os.environ, PYTHONUNBUFFERED="1")
+            with open(os.path.join(tmp, "server.log"), "wb") as log:
+                self.server = subprocess.Popen([sys.executable, "-m", "crane_testing.zygote", path, status],
+                                               stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT,
+                                               env=env, start_new_session=True)
+            deadline = time.monotonic() + 30.0
+            while not os.path.exists(path):
+                if self.server.poll() is not None or time.monotonic() > deadline:
+                    raise RuntimeError(f"the zygote server did not start (log: {tmp}/server.log)")
+                time.sleep(0.01)
+            os.environ["CRANE_ZYGOTE_SOCKET"] = path  # processes this one starts (run_scenario) use it too
+        self.status_dir = os.path.join(os.path.dirname(path), "status")
+        self.sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+        self.sock.connect(path)
+        self.file = self.sock.makefile("rb")
+        self.broken = False
+
+    def spawn(self, argv: list[str], env: dict[str, str], cwd: str, log_path: str) -> ZygotePopen | None:
+        """Fork ``argv`` (an installed console script and its arguments); None: execute it instead."""
+        if self.broken:
+            return None
+        req = {"argv": argv, "env": env, "cwd": cwd, "log": log_path}
+        try:
+            self.sock.sendall((json.dumps(req) + "\n").encode())
+            answer = json.loads(self.file.readline())
+        except (OSError, ValueError) as exc:  # the server is gone: execute from now on, and say so once
+            self.broken = True
+            print(f"crane_testing.zygote: the fork server does not answer ({exc!r}); executing processes instead",
+                  file=sys.stderr, flush=True)
+            return None
+        if "pid" not in answer:
+            return None
+        return ZygotePopen(argv, answer["pid"], self.status_dir)
+
+
+_CLIENT: Zygote | None = None
+
+
+def client() -> Zygote | None:
+    """This process's connection, or None when ``CRANE_ZYGOTE`` is not 1 (or the server cannot start)."""
+    global _CLIENT
+    if os.environ.get("CRANE_ZYGOTE") != "1":
+        return None
+    if _CLIENT is None:
+        try:
+            _CLIENT = Zygote()
+        except (OSError, RuntimeError) as exc:
+            print(f"crane_testing.zygote: no fork server ({exc}); executing processes instead", file=sys.stderr,
+                  flush=True)
+            os.environ["CRANE_ZYGOTE"] = "0"
+            return None
+    return _CLIENT
+
+
+if __name__ == "__main__":
+    main()
