@@ -140,10 +140,22 @@ def _become(req: dict) -> None:
     for sig in (signal.SIGTERM, signal.SIGCHLD, signal.SIGHUP):
         signal.signal(sig, signal.SIG_DFL)
     signal.signal(signal.SIGINT, signal.default_int_handler)
+    _set_name(os.path.basename(req["argv"][0]))
     os.chdir(req["cwd"])
     os.environ.clear()
     os.environ.update(req["env"])
     sys.argv = list(req["argv"])
+
+
+def _set_name(name: str) -> None:
+    """The process's name (``ps -o comm``, ``top``: 15 characters) is the program's; its command line stays
+    the server's (``ps -o args``)."""
+    import ctypes
+
+    try:
+        ctypes.CDLL(None).prctl(15, ctypes.c_char_p(name.encode()[:15]), 0, 0, 0)  # PR_SET_NAME
+    except (OSError, AttributeError):
+        pass
 
 
 def main() -> None:
