@@ -129,6 +129,7 @@ def _serve(sock_path: str, status_dir: str) -> dict | None:
 
 def _become(req: dict) -> None:
     """In the forked child: the process the harness would have executed."""
+    _set_name(os.path.basename(req["argv"][0]))  # before setsid: a caller that sees the session sees the name
     os.setsid()
     log = os.open(req["log"], os.O_WRONLY | os.O_CREAT | os.O_APPEND, 0o644)
     null = os.open(os.devnull, os.O_RDONLY)
@@ -140,7 +141,6 @@ def _become(req: dict) -> None:
     for sig in (signal.SIGTERM, signal.SIGCHLD, signal.SIGHUP):
         signal.signal(sig, signal.SIG_DFL)
     signal.signal(signal.SIGINT, signal.default_int_handler)
-    _set_name(os.path.basename(req["argv"][0]))
     os.chdir(req["cwd"])
     os.environ.clear()
     os.environ.update(req["env"])

@@ -41,11 +41,13 @@ def test_a_forked_node_talks_on_the_domain_exits_with_its_code_and_dies_by_signa
                         "{trolley: 0.75}", "--rate", "20")
     for proc in (echo, pub):
         assert _forked_by_the_server(proc.pid), proc.pid
-        deadline = time.monotonic() + 10  # the child calls setsid() first thing after the fork
-        while int(_stat(proc.pid)[3]) != proc.pid and time.monotonic() < deadline:
+        comm = Path(f"/proc/{proc.pid}/comm")
+        deadline = time.monotonic() + 10  # the child names itself and calls setsid() first thing after the fork
+        while (int(_stat(proc.pid)[3]) != proc.pid or comm.read_text().strip() != proc.name[:15]) and \
+                time.monotonic() < deadline:
             time.sleep(0.01)
         assert int(_stat(proc.pid)[3]) == proc.pid  # its own session (stopped with a signal to its group)
-        assert Path(f"/proc/{proc.pid}/comm").read_text().strip() == proc.name[:15]  # named in ps and top
+        assert comm.read_text().strip() == proc.name[:15]  # named in ps and top
     assert harness.wait_exit(echo, timeout_s=40) == 0, echo.tail()  # it heard pub: same domain, same range
     assert '"trolley": 0.75' in echo.log()
     os.killpg(pub.pid, signal.SIGKILL)
