@@ -193,14 +193,14 @@ class Harness:
         name = name or executable
         self.log_dir.mkdir(parents=True, exist_ok=True)
         log_path = self.log_dir / f"{name}-{len(self.procs)}.log"
-        log = open(log_path, "wb")
-        log.close()
+        log_path.write_bytes(b"")
+        full_env = self.env(env)
         zygote = _zygote()
-        popen = None if zygote is None else zygote.spawn(argv, self.env(env), str(ROOT), str(log_path))
+        popen = None if zygote is None else zygote.spawn(argv, full_env, str(ROOT), str(log_path))
         if popen is None:
             with open(log_path, "ab") as log:
                 popen = subprocess.Popen(argv, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
-                                         env=self.env(env), cwd=str(ROOT), start_new_session=True)
+                                         env=full_env, cwd=str(ROOT), start_new_session=True)
         proc = Proc(name, popen, log_path)
         self.procs.append(proc)
         return proc

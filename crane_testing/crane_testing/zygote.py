@@ -76,6 +76,22 @@ def _reap(status_dir: str) -> None:
         os.replace(tmp, os.path.join(status_dir, str(pid)))
 
 
+def _loaded_entry(script: str, entries: dict[str, str | None]) -> tuple[str | None, str]:
+    """``script``'s entry point with its module imported here, once (every fork then has it), or None and why
+    (the caller executes the program instead and sees the error itself). ``entries`` caches the answers."""
+    if script not in entries:
+        entries[script] = entry_point(script)
+    entry = entries[script]
+    if entry is None:
+        return None, f"{script}: not a console script of this interpreter"
+    try:
+        importlib.import_module(entry.split(":")[0])
+    except Exception as exc:  # noqa: BLE001 - any import failure: execute it instead
+        entries[script] = None
+        return None, f"importing {entry}: {exc!r}"
+    return entry, ""
+
+
 def _serve(sock_path: str, status_dir: str) -> dict | None:
     """Answer requests until the owner is gone (returns None) or, in a forked child, return its request."""
     owner = os.getppid()
@@ -101,28 +117,18 @@ def _serve(sock_path: str, status_dir: str) -> dict | None:
             while b"\n" in clients[s]:
                 line, clients[s] = clients[s].split(b"\n", 1)
                 req = json.loads(line)
-                script = req["argv"][0]
-                if script not in entries:
-                    entries[script] = entry_point(script)
-                entry = entries[script]
-                answer: dict
+                entry, error = _loaded_entry(req["argv"][0], entries)
                 if entry is None:
-                    answer = {"error": f"{script}: not a console script of this interpreter"}
+                    answer = {"error": error}
                 else:
-                    try:
-                        importlib.import_module(entry.split(":")[0])  # once, here: every fork has it
-                    except Exception as exc:  # noqa: BLE001 - the caller executes it instead and sees the error
-                        entries[script] = None
-                        answer = {"error": f"importing {entry}: {exc!r}"}
-                    else:
-                        pid = os.fork()
-                        if pid == 0:
-                            listener.close()
-                            for c in clients:
-                                c.close()
-                            req["entry"] = entry
-                            return req
-                        answer = {"pid": pid}
+                    pid = os.fork()
+                    if pid == 0:
+                        listener.close()
+                        for c in clients:
+                            c.close()
+                        req["entry"] = entry
+                        return req
+                    answer = {"pid": pid}
                 s.sendall((json.dumps(answer) + "\n").encode())
     return None
 
