@@ -20,7 +20,10 @@ os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 @pytest.hookimpl(tryfirst=True)
 def pytest_configure(config):
     """With ``CRANE_ZYGOTE=1``: one fork server for the whole run, started here, before pytest-xdist starts its
-    workers, so they and the tools they run (``run_scenario``) inherit its socket (crane_testing.zygote)."""
+    workers, so they and the tools they run (``run_scenario``) inherit its socket (crane_testing.zygote). Every
+    pytest process (each worker too) is the account of the processes forked for it and for the tools it runs,
+    so crane_testing.suite_cpu can count their CPU."""
+    os.environ["CRANE_ZYGOTE_ACCOUNT"] = str(os.getpid())
     if os.environ.get("CRANE_ZYGOTE") == "1" and not os.environ.get("PYTEST_XDIST_WORKER"):
         from .zygote import client
 

@@ -1,6 +1,7 @@
 """pytest plugin: the CPU each test costs — its own process plus the children it reaped (the nodes it started
-and stopped) — one JSON line per test, for the suite's time budget (docs/performance.md "Test suite and
-start-up"). CPU is far less load-dependent than wall time on a shared machine.
+and stopped, executed or forked by ./crane test's fork server) — one JSON line per test, for the suite's time
+budget (docs/performance.md "Test suite and start-up"). CPU is far less load-dependent than wall time on a
+shared machine.
 
     CRANE_TEST_CPU_OUT=/tmp/cpu.jsonl ./crane test -p crane_testing.suite_cpu
 
@@ -20,8 +21,12 @@ import pytest
 
 
 def _cpu() -> tuple[float, float]:
+    """(own, children) CPU s so far; children include the node processes the fork server forked for this
+    process and the tools it ran, once they ended (crane_testing.zygote, "CPU accounting")."""
+    from .zygote import account_cpu_s
+
     own, kids = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
-    return own.ru_utime + own.ru_stime, kids.ru_utime + kids.ru_stime
+    return own.ru_utime + own.ru_stime, kids.ru_utime + kids.ru_stime + account_cpu_s()
 
 
 @pytest.hookimpl(hookwrapper=True)

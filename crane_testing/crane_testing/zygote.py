@@ -16,7 +16,14 @@ threads of its own (``OPENBLAS_NUM_THREADS=1``, as ``./crane`` exports it, keeps
 Protocol: one JSON request per line on a Unix socket (``CRANE_ZYGOTE_SOCKET``), one JSON answer per line:
 ``{"pid": N}`` or ``{"error": "..."}`` (the caller then executes the program the usual way). The server is
 the parent of the nodes, so it reaps them and writes each exit status (``subprocess`` convention: negative =
-killed by that signal) to ``<status_dir>/<pid>``. It exits when the process that started it is gone.
+killed by that signal) and its CPU time to ``<status_dir>/<pid>``. It exits when the process that started it
+is gone.
+
+CPU accounting: a forked node is not a child of the process that asked for it, so that process's
+``RUSAGE_CHILDREN`` never holds it. A request names an account (``CRANE_ZYGOTE_ACCOUNT``, default the
+requesting process's PID; the pytest plugin sets it to each pytest process's own, and ``run_scenario`` run by
+a test inherits it), and the server keeps the CPU of the reaped processes of each account in
+``<status_dir>/account-<name>`` (:func:`account_cpu_s`; crane_testing.suite_cpu adds it to a test's children).
 
 Processes started by a process that inherits ``CRANE_ZYGOTE_SOCKET`` (``run_scenario`` run by a test) use the
 same server. Not for deployments: ``./crane run`` and ``ros2 run`` execute the installed program.
@@ -62,18 +69,28 @@ def _status(code: int) -> int:
     return -os.WTERMSIG(code) if os.WIFSIGNALED(code) else os.WEXITSTATUS(code)
 
 
-def _reap(status_dir: str) -> None:
+def _write(path: str, text: str) -> None:
+    tmp = os.path.join(os.path.dirname(path), "." + os.path.basename(path))
+    with open(tmp, "w") as f:
+        f.write(text)
+    os.replace(tmp, path)
+
+
+def _reap(status_dir: str, accounts: dict[int, str], totals: dict[str, float]) -> None:
+    """Every ended child: ``<pid>`` gets "exit-status cpu-s", its account's file the account's new total."""
     while True:
         try:
-            pid, code = os.waitpid(-1, os.WNOHANG)
+            pid, code, usage = os.wait4(-1, os.WNOHANG)
         except ChildProcessError:
             return
         if pid == 0:
             return
-        tmp = os.path.join(status_dir, f".{pid}")
-        with open(tmp, "w") as f:
-            f.write(str(_status(code)))
-        os.replace(tmp, os.path.join(status_dir, str(pid)))
+        cpu = usage.ru_utime + usage.ru_stime
+        _write(os.path.join(status_dir, str(pid)), f"{_status(code)} {cpu:.6f}")
+        account = accounts.pop(pid, None)
+        if account is not None:
+            totals[account] = totals.get(account, 0.0) + cpu
+            _write(os.path.join(status_dir, f"account-{account}"), f"{totals[account]:.6f}")
 
 
 def _loaded_entry(script: str, entries: dict[str, str | None]) -> tuple[str | None, str]:
@@ -100,9 +117,11 @@ def _serve(sock_path: str, status_dir: str) -> dict | None:
     listener.listen(64)
     clients: dict[socket.socket, bytes] = {}
     entries: dict[str, str | None] = {}
+    accounts: dict[int, str] = {}  # pid -> the account its CPU goes to
+    totals: dict[str, float] = {}
     while os.getppid() == owner:
         ready, _, _ = select.select([listener, *clients], [], [], 0.05)
-        _reap(status_dir)
+        _reap(status_dir, accounts, totals)
         for s in ready:
             if s is listener:
                 conn, _ = listener.accept()
@@ -129,6 +148,8 @@ def _serve(sock_path: str, status_dir: str) -> dict | None:
                         req["entry"] = entry
                         return req
                     answer = {"pid": pid}
+                    if re.fullmatch(r"[\w.-]{1,64}", str(req.get("account", ""))):
+                        accounts[pid] = str(req["account"])
                 s.sendall((json.dumps(answer) + "\n").encode())
     return None
 
@@ -188,7 +209,7 @@ class ZygotePopen:
     def _read(self) -> int | None:
         try:
             with open(self._status) as f:
-                return int(f.read())
+                return int(f.read().split()[0])
         except FileNotFoundError:
             return None
 
@@ -246,7 +267,7 @@ class Zygote:
         """Fork ``argv`` (an installed console script and its arguments); None: execute it instead."""
         if self.broken:
             return None
-        req = {"argv": argv, "env": env, "cwd": cwd, "log": log_path}
+        req = {"argv": argv, "env": env, "cwd": cwd, "log": log_path, "account": account()}
         try:
             self.sock.sendall((json.dumps(req) + "\n").encode())
             answer = json.loads(self.file.readline())
@@ -261,6 +282,24 @@ class Zygote:
 
 
 _CLIENT: Zygote | None = None
+
+
+def account() -> str:
+    """The account this process's requests go to (module docstring, "CPU accounting")."""
+    return os.environ.get("CRANE_ZYGOTE_ACCOUNT") or str(os.getpid())
+
+
+def account_cpu_s(name: str | None = None) -> float:
+    """CPU seconds of the forked processes of account ``name`` (default this process's) that have ended; 0
+    without a server."""
+    path = os.environ.get("CRANE_ZYGOTE_SOCKET")
+    if not path:
+        return 0.0
+    try:
+        with open(os.path.join(os.path.dirname(path), "status", f"account-{name or account()}")) as f:
+            return float(f.read())
+    except (OSError, ValueError):
+        return 0.0
 
 
 def client() -> Zygote | None:

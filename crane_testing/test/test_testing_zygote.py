@@ -66,3 +66,36 @@ def test_without_the_switch_or_for_another_program_processes_are_executed(harnes
     monkeypatch.setenv("CRANE_ZYGOTE", "1")
     assert zygote.client() is not None
     assert zygote.client().spawn(["/bin/true"], dict(os.environ), str(ROOT), str(harness.log_dir / "t.log")) is None
+
+
+def test_a_forked_process_cpu_goes_to_the_account_of_its_requester(harness, monkeypatch):
+    """A forked node is the server's child, not the test's: its CPU (wait4's, at least what /proc showed just
+    before it was killed) is kept in the requester's account, which crane_testing.suite_cpu reads, and in no
+    other account."""
+    monkeypatch.setenv("CRANE_ZYGOTE", "1")
+    own = zygote.account()  # the pytest plugin's: this worker's PID
+    monkeypatch.setenv("CRANE_ZYGOTE_ACCOUNT", f"zygote-test-{os.getpid()}")
+    before, before_own = zygote.account_cpu_s(), zygote.account_cpu_s(own)
+    pub = harness.start("crane_bringup", "topic_pub", "/zygote/cpu", "crane_msgs/msg/CraneState", "{trolley: 1.0}",
+                        "--rate", "200")
+    assert _forked_by_the_server(pub.pid)
+    tick = os.sysconf("SC_CLK_TCK")
+
+    def cpu() -> float:
+        f = _stat(pub.pid)
+        return (int(f[11]) + int(f[12])) / tick
+    deadline = time.monotonic() + 30
+    while cpu() < 0.1 and time.monotonic() < deadline:
+        time.sleep(0.05)
+    os.killpg(pub.pid, signal.SIGSTOP)  # no CPU between this reading and the kill
+    seen = cpu()
+    assert seen >= 0.1, seen
+    os.killpg(pub.pid, signal.SIGKILL)
+    assert harness.wait_exit(pub, timeout_s=10) == -signal.SIGKILL
+    status = Path(zygote.client().status_dir) / str(pub.pid)
+    assert float(status.read_text().split()[1]) >= seen - 0.011  # /proc's and wait4's clocks: one tick apart
+    deadline = time.monotonic() + 2  # the account is written right after the status
+    while zygote.account_cpu_s() - before < seen - 0.011 and time.monotonic() < deadline:
+        time.sleep(0.01)
+    assert zygote.account_cpu_s() - before >= seen - 0.011
+    assert zygote.account_cpu_s(own) == before_own
