@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import functools
 import math
 import os
 import typing
@@ -41,15 +42,23 @@ class _FieldError(Exception):
 
 
 def _package_config_dirs() -> list[Path]:
-    dirs = []
     here = Path(__file__).resolve().parent.parent / "config" / "cranes"  # source tree / symlink install
-    dirs.append(here)
+    return [here, *_installed_config_dirs(os.environ.get("AMENT_PREFIX_PATH", ""))]
+
+
+@functools.lru_cache(maxsize=8)
+def _installed_config_dirs(ament_prefix_path: str) -> tuple[Path, ...]:
+    """The installed share folder's cranes, looked up once per AMENT_PREFIX_PATH (the ament index is files)."""
     try:
         from ament_index_python.packages import get_package_share_directory
-        dirs.append(Path(get_package_share_directory("crane_description")) / "config" / "cranes")
+        return (Path(get_package_share_directory("crane_description")) / "config" / "cranes",)
     except Exception:  # noqa: BLE001 - no ament index (plain pytest on the source tree)
-        pass
-    return dirs
+        return ()
+
+
+@functools.lru_cache(maxsize=None)
+def _hints(cls: type) -> dict[str, Any]:
+    return typing.get_type_hints(cls)
 
 
 def search_path() -> list[Path]:
@@ -93,7 +102,7 @@ def available() -> list[str]:
         except CraneConfigError:
             continue
         names.add(name)
-        raw = yaml.safe_load(f.read_text()) or {}
+        raw = _read_yaml(f) or {}
         for v in (raw.get("variants") or {}):
             names.add(f"{name}:{v}")
     return sorted(names)
@@ -119,11 +128,30 @@ def load(name: str, variant: str | None = None) -> Crane:
     return load_file(_find(name), variant=variant)
 
 
+#: libyaml's parser where PyYAML has it (the same documents, ~10x faster than the pure-Python one)
+_YAML_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+#: resolved path -> (text, parsed document): each version of a crane file is parsed once per process
+_PARSED: dict[str, tuple[str, Any]] = {}
+
+
+def _read_yaml(path: Path) -> Any:
+    """The parsed file (a deep copy: callers may change it), parsed again only when its text changed (the text is
+    read each time: a few kB, where an mtime can stay the same over a quick rewrite). planner_node loads the crane
+    of every plan_move request, and the pure-Python parse took ~11 ms of each."""
+    text = path.read_text()
+    key = str(path.resolve())
+    cached = _PARSED.get(key)
+    if cached is None or cached[0] != text:
+        cached = (text, yaml.load(text, Loader=_YAML_LOADER))
+        _PARSED[key] = cached
+    return copy.deepcopy(cached[1])
+
+
 def load_file(path: str | os.PathLike, variant: str | None = None) -> Crane:
     path = Path(path)
     label = f"crane '{path.stem}' ({path.name})"
     try:
-        raw = yaml.safe_load(path.read_text())
+        raw = _read_yaml(path)
     except FileNotFoundError:
         raise CraneConfigError(f"{label}: file not found: {path}") from None
     except yaml.YAMLError as exc:
@@ -203,7 +231,7 @@ def _build(cls: type, raw: Any, prefix: str, label: str, errors: list[str], extr
     if not isinstance(raw, dict):
         errors.append(_msg(label, prefix.rstrip(".") or "<top>", f"must be a mapping, got {raw!r}"))
         return None
-    hints = typing.get_type_hints(cls)
+    hints = _hints(cls)
     fields = {f.name: f for f in dataclasses.fields(cls)}
     extra = extra or {}
     n_errors = len(errors)

@@ -137,3 +137,15 @@ def test_notch_and_force_input_helpers_004():
     assert notch_magnitude(0.99) == pytest.approx(0.020, abs=5e-4)
     for lf, want in ((0.5, 0.577), (0.8, 0.218), (1.2, 0.180), (3.5, 0.801)):
         assert float(length_factor_residual(lf)) == pytest.approx(want, rel=0.01)
+
+
+def test_a_rewritten_file_is_read_again_and_loads_are_independent(tmp_path):
+    """load_file parses each version of a file once: a rewrite of the same size at once (same mtime on a coarse
+    clock) gives the new values, and a loaded crane is not the cache's."""
+    path = _write(tmp_path, lambda r: (r["rope"].__setitem__("length", 1.0), r.__setitem__("name", "broken")))
+    first = load_file(path)
+    path.write_text(path.read_text().replace("length: 1.0", "length: 1.1"))
+    second = load_file(path)
+    assert (first.rope.length, second.rope.length) == (1.0, 1.1)
+    second.assumed["x"] = "changed by a caller"
+    assert "x" not in load_file(path).assumed
