@@ -25,16 +25,19 @@ REAL_TIME_FACTOR = 1.0
 #: rclpy's EventsExecutor for this module's probe: ~6x less CPU per message than the SingleThreadedExecutor
 #: (docs/performance.md); with the latter, 24 busy processes beside it still made it late (2 failures of 9).
 PROBE_EXECUTOR = "events"
+#: s, the sim's and the controller's: a drive's period (20-40 ms), half the steps of the nodes' 10 ms default at
+#: real time (the module's nodes spent ~38 s of CPU in its ~64 s at 10 ms)
+CONTROL_PERIOD = 0.02
 
 
 @pytest.fixture(scope="module")
 def stack(harness, ros):
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-    harness.start("crane_sim", "sim_node", params={"real_time_factor": REAL_TIME_FACTOR, "crane": CRANE, "control_period": 0.01, "seed": 1,
-                                                   "cmd_timeout_s": 30.0})
+    harness.start("crane_sim", "sim_node", params={"real_time_factor": REAL_TIME_FACTOR, "crane": CRANE,
+                                                   "control_period": CONTROL_PERIOD, "seed": 1, "cmd_timeout_s": 30.0})
     harness.start("crane_estimator", "estimator_node", params={"crane": CRANE, "method": "pendulum"})
     harness.start("crane_planner", "planner_node", params={"crane": CRANE})
-    harness.start("crane_controller", "controller_node", params={"crane": CRANE})
+    harness.start("crane_controller", "controller_node", params={"crane": CRANE, "control_period": CONTROL_PERIOD})
     qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
     status = ros.collect(ControllerStatus, "/crane/controller/status", 1000)
     truth = ros.collect(CraneState, "/crane/state_truth", qos)

@@ -33,6 +33,7 @@ SCRIPT = """
 RELEASE_A, RELEASE_B = 3.5, 13.5
 WINDOW = (2.5, 2.5 + 2 * PERIOD)  # s after a release: past ZVD's one period of shaped stop, two periods long
 T_END = 21.0
+CONTROL_PERIOD = 0.02  # s, the sim's and the controller's (a drive's 20-40 ms; half the steps of the 10 ms default)
 QOS = QoSProfile(depth=5000, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
@@ -53,13 +54,15 @@ def test_scripted_operator_session_through_the_nodes(harness, ros, tmp_path):
     status = ros.collect(ControllerStatus, "/crane/controller/status", QOS)
     joy = ros.collect(Joy, "/crane/joy", QOS)
     client = ActionClient(ros.node, ExecuteMove, "/crane/execute_move")
-    harness.start("crane_sim", "sim_node", params={"real_time_factor": 0.0, "crane": "hoang_lab", "cmd_timeout_s": 30.0})
+    harness.start("crane_sim", "sim_node", params={"real_time_factor": 0.0, "crane": "hoang_lab", "cmd_timeout_s": 30.0,
+                                                   "control_period": CONTROL_PERIOD})
     # the probe holds the t = 0 state before anything can step (the sim waits for the controller): the sim's
     # history keeps 500 states (5 s), and a fast stack once ran past that before a loaded probe matched
     ros.spin_until(lambda: bool(truth), 60, "the sim's t = 0 state")
     harness.start("crane_estimator", "estimator_node", params={"crane": "hoang_lab"})
     ctl = harness.start("crane_controller", "controller_node",
-                        params={"crane": "hoang_lab", "manual_shaper": "zvd", "operator_script": str(script)})
+                        params={"crane": "hoang_lab", "manual_shaper": "zvd", "operator_script": str(script),
+                                "control_period": CONTROL_PERIOD})
     ros.spin_until(lambda: status and status[-1].state == ControllerStatus.STATE_MANUAL, 90, "MANUAL")
     assert client.wait_for_server(timeout_sec=10.0)
     fut = client.send_goal_async(ExecuteMove.Goal(method="trapezoid", goal_trolley=3.0))
