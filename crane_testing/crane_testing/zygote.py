@@ -102,11 +102,24 @@ def _loaded_entry(script: str, entries: dict[str, str | None]) -> tuple[str | No
     if entry is None:
         return None, f"{script}: not a console script of this interpreter"
     try:
+        before = len(sys.modules)
         importlib.import_module(entry.split(":")[0])
     except Exception as exc:  # noqa: BLE001 - any import failure: execute it instead
         entries[script] = None
         return None, f"importing {entry}: {exc!r}"
+    if len(sys.modules) != before:
+        _warm_inspect()
     return entry, ""
+
+
+def _warm_inspect() -> None:
+    """Fill inspect's module-by-file tables for every module imported so far. rclpy's logger finds its caller
+    with ``inspect.getframeinfo`` on every call, and the first call in a process walks all ~700 modules
+    (the first log line in a fork of a process with the controller and planner imported: 59-61 ms of CPU cold,
+    2-4 ms with the tables filled before the fork): every fork inherits them filled."""
+    import inspect
+
+    inspect.getframeinfo(sys._getframe())
 
 
 def _serve(sock_path: str, status_dir: str) -> dict | None:

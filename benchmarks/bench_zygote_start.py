@@ -1,0 +1,83 @@
+"""CPU of one node process start, executed (a new interpreter, what `./crane run` and `ros2 run` do) against forked
+from the test harness's fork server (crane_testing.zygote, `./crane test`'s default): each start runs the node
+until its first log line ("... ready" or its start-up line), then stops it with SIGINT, as the harness does.
+
+Run: ./crane shell -c "python benchmarks/bench_zygote_start.py [--node crane_planner/planner_node] [--starts 8]"
+The two ways alternate start by start, each on its own ROS_DOMAIN_ID (LOCALHOST discovery), so both see the same
+load. CPU: executed, this process's RUSAGE_CHILDREN; forked, the server's account of this process (wait4). Prints
+figures; never fails on timing.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import resource
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+
+
+def _children_cpu() -> float:
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
+def one_start(harness, package: str, executable: str, params: dict, forked: bool) -> tuple[float, float]:
+    """(CPU s, wall s to the first log line) of one start and stop."""
+    from crane_testing import zygote
+
+    os.environ["CRANE_ZYGOTE"] = "1" if forked else "0"
+    c0, a0, w0 = _children_cpu(), zygote.account_cpu_s(), time.monotonic()
+    proc = harness.start(package, executable, params=params)
+    deadline = time.monotonic() + 60
+    while "[INFO]" not in proc.log() and proc.alive() and time.monotonic() < deadline:
+        time.sleep(0.01)
+    wall = time.monotonic() - w0
+    harness.stop(proc)
+    deadline = time.monotonic() + 2  # the server writes the account right after the exit status
+    while forked and zygote.account_cpu_s() == a0 and time.monotonic() < deadline:
+        time.sleep(0.01)
+    return (zygote.account_cpu_s() - a0) if forked else (_children_cpu() - c0), wall
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--node", default="crane_planner/planner_node", help="PACKAGE/EXECUTABLE")
+    ap.add_argument("--param", action="append", default=["crane=hoang_lab"], help="NAME=VALUE (repeatable)")
+    ap.add_argument("--starts", type=int, default=8, help="starts of each way")
+    args = ap.parse_args()
+    if args.starts < 1 or "/" not in args.node:
+        print("bench_zygote_start: --starts >= 1 and --node PACKAGE/EXECUTABLE", file=sys.stderr)
+        return 2
+    from crane_testing.harness import Harness, domain_for, release_domain
+
+    package, executable = args.node.split("/", 1)
+    params = dict(p.split("=", 1) for p in args.param)
+    domain = domain_for("bench_zygote_start")
+    harness = Harness(domain_id=domain, log_dir=Path(tempfile.mkdtemp(prefix="bench-zygote-")))
+    got: dict[str, list[tuple[float, float]]] = {"executed": [], "forked": []}
+    try:
+        one_start(harness, package, executable, params, forked=True)  # the server imports the node's modules once
+        for _ in range(args.starts):
+            for way in ("executed", "forked"):
+                got[way].append(one_start(harness, package, executable, params, forked=way == "forked"))
+    finally:
+        harness.stop_all()
+        release_domain(domain)
+    print(f"{args.node}, {args.starts} starts each (alternating), load {os.getloadavg()[0]:.1f}")
+    for way, rows in got.items():
+        cpu, wall = [r[0] for r in rows], [r[1] for r in rows]
+        print(f"  {way:9s} CPU per start median {statistics.median(cpu):.3f} s (min {min(cpu):.3f}), "
+              f"to the first log line {statistics.median(wall):.2f} s")
+    ratio = statistics.median(r[0] for r in got["executed"]) / max(statistics.median(r[0] for r in got["forked"]),
+                                                                   1e-9)
+    print(f"  executed / forked CPU: {ratio:.2f}x")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
