@@ -26,6 +26,10 @@ def _children_cpu() -> float:
     return r.ru_utime + r.ru_stime
 
 
+class StartFailed(Exception):
+    """The node did not come up (a wrong name, a bad parameter): no figure to give."""
+
+
 def one_start(harness, package: str, executable: str, params: dict, forked: bool) -> tuple[float, float]:
     """(CPU s, wall s to the first log line) of one start and stop."""
     from crane_testing import zygote
@@ -37,6 +41,9 @@ def one_start(harness, package: str, executable: str, params: dict, forked: bool
     while "[INFO]" not in proc.log() and proc.alive() and time.monotonic() < deadline:
         time.sleep(0.01)
     wall = time.monotonic() - w0
+    if "[INFO]" not in proc.log():
+        harness.stop(proc)
+        raise StartFailed(f"{package}/{executable} logged no line (exit {proc.popen.poll()}): {proc.tail(5)!r}")
     harness.stop(proc)
     deadline = time.monotonic() + 2  # the server writes the account right after the exit status
     while forked and zygote.account_cpu_s() == a0 and time.monotonic() < deadline:
@@ -65,6 +72,9 @@ def main() -> int:
         for _ in range(args.starts):
             for way in ("executed", "forked"):
                 got[way].append(one_start(harness, package, executable, params, forked=way == "forked"))
+    except StartFailed as exc:
+        print(f"bench_zygote_start: {exc}", file=sys.stderr)
+        return 2
     finally:
         harness.stop_all()
         release_domain(domain)
