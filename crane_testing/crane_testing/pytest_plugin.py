@@ -30,6 +30,14 @@ def pytest_configure(config):
         client()
 
 
+def pytest_unconfigure(config):
+    """The fork server this process started is stopped and reaped, so a whole run's CPU includes it."""
+    if not os.environ.get("PYTEST_XDIST_WORKER"):
+        from .zygote import close
+
+        close()
+
+
 @pytest.fixture(scope="module")
 def harness(request):
     module = request.module.__name__

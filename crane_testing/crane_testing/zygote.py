@@ -276,6 +276,19 @@ class Zygote:
         self.file = self.sock.makefile("rb")
         self.broken = False
 
+    def close(self, timeout_s: float = 5.0) -> None:
+        """Stop the server this process started, and reap it: its CPU and that of the processes it reaped then
+        count in this process's RUSAGE_CHILDREN (``/usr/bin/time ./crane test``). (It would exit by itself once
+        this process is gone, unreaped.)"""
+        self.sock.close()
+        if self.server is not None and self.server.poll() is None:
+            self.server.terminate()
+            try:
+                self.server.wait(timeout=timeout_s)
+            except subprocess.TimeoutExpired:
+                self.server.kill()
+                self.server.wait()
+
     def spawn(self, argv: list[str], env: dict[str, str], cwd: str, log_path: str) -> ZygotePopen | None:
         """Fork ``argv`` (an installed console script and its arguments); None: execute it instead."""
         if self.broken:
@@ -329,6 +342,14 @@ def client() -> Zygote | None:
             os.environ["CRANE_ZYGOTE"] = "0"
             return None
     return _CLIENT
+
+
+def close() -> None:
+    """Stop and reap this process's server, if it started one (the pytest plugin, at the end of the run)."""
+    global _CLIENT
+    if _CLIENT is not None:
+        _CLIENT.close()
+        _CLIENT = None
 
 
 if __name__ == "__main__":
