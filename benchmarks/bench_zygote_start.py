@@ -3,15 +3,14 @@ from the test harness's fork server (crane_testing.zygote, `./crane test`'s defa
 until its first log line ("... ready" or its start-up line), then stops it with SIGINT, as the harness does.
 
 Run: ./crane shell -c "python benchmarks/bench_zygote_start.py [--node crane_planner/planner_node] [--starts 8]"
-The two ways alternate start by start, each on its own ROS_DOMAIN_ID (LOCALHOST discovery), so both see the same
-load. CPU: executed, this process's RUSAGE_CHILDREN; forked, the server's account of this process (wait4). Prints
-figures; never fails on timing.
+The two ways alternate start by start, one node at a time on a ROS_DOMAIN_ID of the benchmark's own (LOCALHOST
+discovery), so both see the same load. CPU: crane_testing.suite_cpu.children_cpu_s (RUSAGE_CHILDREN, plus the
+server's wait4 account of this process for a forked one). Prints figures; never fails on timing.
 """
 from __future__ import annotations
 
 import argparse
 import os
-import resource
 import statistics
 import sys
 import tempfile
@@ -21,21 +20,16 @@ from pathlib import Path
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 
 
-def _children_cpu() -> float:
-    r = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return r.ru_utime + r.ru_stime
-
-
 class StartFailed(Exception):
     """The node did not come up (a wrong name, a bad parameter): no figure to give."""
 
 
 def one_start(harness, package: str, executable: str, params: dict, forked: bool) -> tuple[float, float]:
     """(CPU s, wall s to the first log line) of one start and stop."""
-    from crane_testing import zygote
+    from crane_testing.suite_cpu import children_cpu_s
 
     os.environ["CRANE_ZYGOTE"] = "1" if forked else "0"
-    c0, a0, w0 = _children_cpu(), zygote.account_cpu_s(), time.monotonic()
+    c0, w0 = children_cpu_s(), time.monotonic()
     proc = harness.start(package, executable, params=params)
     deadline = time.monotonic() + 60
     while "[INFO]" not in proc.log() and proc.alive() and time.monotonic() < deadline:
@@ -46,9 +40,9 @@ def one_start(harness, package: str, executable: str, params: dict, forked: bool
         raise StartFailed(f"{package}/{executable} logged no line (exit {proc.popen.poll()}): {proc.tail(5)!r}")
     harness.stop(proc)
     deadline = time.monotonic() + 2  # the server writes the account right after the exit status
-    while forked and zygote.account_cpu_s() == a0 and time.monotonic() < deadline:
+    while forked and children_cpu_s() == c0 and time.monotonic() < deadline:
         time.sleep(0.01)
-    return (zygote.account_cpu_s() - a0) if forked else (_children_cpu() - c0), wall
+    return children_cpu_s() - c0, wall
 
 
 def main() -> int:

@@ -20,13 +20,19 @@ import time
 import pytest
 
 
-def _cpu() -> tuple[float, float]:
-    """(own, children) CPU s so far; children include the node processes the fork server forked for this
-    process and the tools it ran, once they ended (crane_testing.zygote, "CPU accounting")."""
+def children_cpu_s() -> float:
+    """CPU s of this process's ended children so far, the node processes the fork server forked for it and the
+    tools it ran included (crane_testing.zygote, "CPU accounting")."""
     from .zygote import account_cpu_s
 
-    own, kids = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
-    return own.ru_utime + own.ru_stime, kids.ru_utime + kids.ru_stime + account_cpu_s()
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return kids.ru_utime + kids.ru_stime + account_cpu_s()
+
+
+def _cpu() -> tuple[float, float]:
+    """(own, children) CPU s so far."""
+    own = resource.getrusage(resource.RUSAGE_SELF)
+    return own.ru_utime + own.ru_stime, children_cpu_s()
 
 
 @pytest.hookimpl(hookwrapper=True)
