@@ -16,8 +16,8 @@ threads of its own (``OPENBLAS_NUM_THREADS=1``, as ``./crane`` exports it, keeps
 Protocol: one JSON request per line on a Unix socket (``CRANE_ZYGOTE_SOCKET``), one JSON answer per line:
 ``{"pid": N}`` or ``{"error": "..."}`` (the caller then executes the program the usual way). The server is
 the parent of the nodes, so it reaps them and writes each exit status (``subprocess`` convention: negative =
-killed by that signal) and its CPU time to ``<status_dir>/<pid>``. It exits when the process that started it
-is gone.
+killed by that signal) and its CPU time to ``<status_dir>/<pid>``. The process that started it stops and reaps it
+(:func:`close`; the pytest plugin does at the end of its run), and it exits by itself once that process is gone.
 
 CPU accounting: a forked node is not a child of the process that asked for it, so that process's
 ``RUSAGE_CHILDREN`` never holds it. A request names an account (``CRANE_ZYGOTE_ACCOUNT``, default the
@@ -212,6 +212,11 @@ def main() -> None:
 
 
 # ---- client -------------------------------------------------------------------------------------------------
+def _status_dir(sock_path: str) -> str:
+    """The server's status folder, beside its socket (what clients that inherit only the socket path read)."""
+    return os.path.join(os.path.dirname(sock_path), "status")
+
+
 class ZygotePopen:
     """The parts of ``subprocess.Popen`` the harness uses, for a process the server forked."""
 
@@ -257,7 +262,8 @@ class Zygote:
         self.server: subprocess.Popen | None = None
         if path is None:
             tmp = tempfile.mkdtemp(prefix="crane-zygote-")
-            path, status = os.path.join(tmp, "socket"), os.path.join(tmp, "status")
+            path = os.path.join(tmp, "socket")
+            status = _status_dir(path)
             os.mkdir(status)
             env = dict(os.environ, PYTHONUNBUFFERED="1")
             with open(os.path.join(tmp, "server.log"), "wb") as log:
@@ -270,7 +276,7 @@ class Zygote:
                     raise RuntimeError(f"the zygote server did not start (log: {tmp}/server.log)")
                 time.sleep(0.01)
             os.environ["CRANE_ZYGOTE_SOCKET"] = path  # processes this one starts (run_scenario) use it too
-        self.status_dir = os.path.join(os.path.dirname(path), "status")
+        self.status_dir = _status_dir(path)
         self.sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
         self.sock.connect(path)
         self.file = self.sock.makefile("rb")
@@ -322,7 +328,7 @@ def account_cpu_s(name: str | None = None) -> float:
     if not path:
         return 0.0
     try:
-        with open(os.path.join(os.path.dirname(path), "status", f"account-{name or account()}")) as f:
+        with open(os.path.join(_status_dir(path), f"account-{name or account()}")) as f:
             return float(f.read())
     except (OSError, ValueError):
         return 0.0
