@@ -41,12 +41,15 @@ runs:
 """
 
 
-def _run(harness, tmp_path, *extra, timeout=600, base=None):
+def _run(harness, tmp_path, *extra, timeout=600, base=None, relative=False):
+    """run_scenario on SCENARIO, bags in tmp_path/bags; ``relative``: started in tmp_path with the scenario and
+    ``--out`` given as relative paths, as a user in their own folder would."""
     f = tmp_path / "accept.yaml"
     f.write_text(SCENARIO)
     env = harness.env({"CRANE_DOMAIN_BASE": str(harness.domain_id if base is None else base)})
-    return run_tool([str(CRANE), "run", "crane_bringup", "run_scenario", str(f), "--out", str(tmp_path / "bags"),
-                     "--json", *extra], timeout_s=timeout, env=env, cwd=ROOT)
+    files = ["accept.yaml", "--out", "bags"] if relative else [str(f), "--out", str(tmp_path / "bags")]
+    return run_tool([str(CRANE), "run", "crane_bringup", "run_scenario", *files, "--json", *extra], timeout_s=timeout,
+                    env=env, cwd=tmp_path if relative else ROOT)
 
 
 @pytest.fixture(scope="module")
@@ -120,7 +123,9 @@ def _stamps_ns(bag, topic: str) -> list[int]:
 def test_a_killed_node_is_named_and_the_partial_bag_is_readable(harness, tmp_path):
     # 0.5 s of wall time after the move starts: mid-move at any loop speed (a quiet machine runs the whole
     # 15 s of sim in ~2 s of wall, so a kill after 2.0 s once came after the run had ended)
-    out = _run(harness, tmp_path, "--only", "zvd", "--kill-after", "0.5", "controller_node")
+    # started in tmp_path with relative paths: the recorder writes where run_scenario looks (it once wrote into the
+    # project's root, and the run said "no bag was written")
+    out = _run(harness, tmp_path, "--only", "zvd", "--kill-after", "0.5", "controller_node", relative=True)
     assert out.returncode == 1
     assert "controller_node" in out.stderr and "exited with code" in out.stderr
     assert "Traceback" not in out.stderr.split("log tail")[0]

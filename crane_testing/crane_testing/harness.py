@@ -6,7 +6,9 @@ environment) in its own session, with ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`
 ``ROS_DOMAIN_ID``. Inside that environment already (``./crane test``, ``./crane shell``: ``CRANE_ENV_ROOT`` is
 this workspace) the executable is started directly — ``./crane run`` would source the same environment again,
 ~0.4 s of CPU per process —, otherwise through ``./crane run``. Processes are stopped by PID
-(SIGINT, then SIGTERM, then SIGKILL) — never by name. A process that died shows its log tail.
+(SIGINT, then SIGTERM, then SIGKILL) — never by name. A process that died shows its log tail. A process runs in
+the folder its starter runs in (as ``./crane run`` would): a relative path a tool hands to a node (``run_scenario
+--out bags``) means the same folder to both.
 """
 from __future__ import annotations
 
@@ -195,12 +197,13 @@ class Harness:
         log_path = self.log_dir / f"{name}-{len(self.procs)}.log"
         log_path.write_bytes(b"")
         full_env = self.env(env)
+        cwd = os.getcwd()
         zygote = _zygote()
-        popen = None if zygote is None else zygote.spawn(argv, full_env, str(ROOT), str(log_path))
+        popen = None if zygote is None else zygote.spawn(argv, full_env, cwd, str(log_path))
         if popen is None:
             with open(log_path, "ab") as log:
                 popen = subprocess.Popen(argv, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
-                                         env=full_env, cwd=str(ROOT), start_new_session=True)
+                                         env=full_env, cwd=cwd, start_new_session=True)
         proc = Proc(name, popen, log_path)
         self.procs.append(proc)
         return proc
