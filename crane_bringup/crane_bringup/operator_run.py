@@ -102,10 +102,18 @@ def execute(spec: RunSpec, harness, ros, res, startup_timeout_s: float, session:
 
     from crane_msgs.msg import ControllerStatus
 
-    from .runner import NodeFailure, _check, _stamp_s, _wait, recording, wait_recorder
+    from .runner import END_TOLERANCE_S, NodeFailure, _check, _stamp_s, _wait, recording, set_sim_end, wait_recorder
 
-    latched = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
-    joints = ros.collect(JointState, "/crane/joint_states", latched)
+    # the newest joint_states only (its stamp is the session's sim time), taken by looks (runner._look): a runner
+    # that took every state as it came fell behind a loaded machine's loop, which ran on meanwhile
+    latest = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    joints: list = []  # [the newest JointState]
+    taken = [0]  # callbacks of the subscriptions below (runner._look)
+
+    def on_joints(msg) -> None:
+        joints[:] = [msg]
+        taken[0] += 1
+    ros.node.create_subscription(JointState, "/crane/joint_states", on_joints, latest)
     states: dict[int, tuple[float, str]] = {}  # controller state -> (first sim time, its message)
 
     newest = [-1.0]  # sim time of the newest status taken
@@ -113,6 +121,7 @@ def execute(spec: RunSpec, harness, ros, res, startup_timeout_s: float, session:
     def on_status(msg) -> None:
         states.setdefault(int(msg.state), (_stamp_s(msg), msg.message))
         newest[0] = max(newest[0], _stamp_s(msg))
+        taken[0] += 1
     # the controller's status history (transient local, 500 deep): the states from its first step, however late
     # this subscription matches (the lockstep loop runs as soon as the controller answers)
     history = QoSProfile(depth=500, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -124,20 +133,21 @@ def execute(spec: RunSpec, harness, ros, res, startup_timeout_s: float, session:
     rows, script, t_end = session.rows, session.script, session.t_end
     rec = wait_recorder(ros, harness, spec, startup_timeout_s)
     res.plan = {"operator_rows": len(rows), "script": str(script), "session_end": t_end}
+    set_sim_end(ros, harness, spec, t_end, startup_timeout_s)  # (the sim holds t = 0 until the controller answers)
     harness.start("crane_controller", "controller_node", params=controller_params(spec, script),
                   name="controller_node")
     _wait(ros, harness, lambda: recording(ros, ["/crane/cmd", "/crane/controller/status", "/crane/joy"]),
           startup_timeout_s, "its cmd, controller/status and joy subscriptions", "record")
     t_start = time.monotonic()
     sim0 = _stamp_s(joints[-1])
-    _wait(ros, harness, lambda: _stamp_s(joints[-1]) >= t_end, 60.0 + 10.0 * t_end,
-          f"sim time {t_end:.1f} s (the script's end and the last release's residual window)", "sim_node")
+    _wait(ros, harness, lambda: _stamp_s(joints[-1]) >= t_end - END_TOLERANCE_S, 60.0 + 10.0 * t_end,
+          f"sim time {t_end:.1f} s (the script's end and the last release's residual window)", "sim_node", taken)
     res.loop_wall_s = time.monotonic() - t_start
     res.sim_s = _stamp_s(joints[-1]) - sim0
     # the statuses come on their own topic: the ones up to the end may still be queued here (a clean-clone CI run
     # judged "never entered MANUAL" while they were); judged once they are taken
     _wait(ros, harness, lambda: newest[0] >= t_end - 2.5 * spec.control_period, 30.0,
-          f"the controller's statuses up to t = {t_end:.1f} s", "controller_node")
+          f"the controller's statuses up to t = {t_end:.1f} s", "controller_node", taken)
     fault = states.get(ControllerStatus.STATE_FAULT)
     manual = states.get(ControllerStatus.STATE_MANUAL)
     if fault is not None:

@@ -89,13 +89,18 @@ LOOK_PERIOD_S = 0.05
 
 def _look(ros, taken: list[int]) -> None:
     """Sleep :data:`LOOK_PERIOD_S`, then take what came meanwhile. ``taken`` counts the callbacks of the runner's
-    subscriptions: spinning stops once a spin took nothing of theirs. The subscriptions that only need the newest
-    message (joint_states, the status after the move's start) keep one, so a look takes a few messages."""
+    subscriptions: spinning stops once two spins in a row took nothing of theirs (rclpy's SingleThreadedExecutor
+    takes a queued message at every other ``spin_once(0)``, the one between ends its last wait: stopping at the
+    first empty spin took one message per look, 20 per second, and a 500-deep status history fell behind the
+    loop by 25 s). The subscriptions that only need the newest message (joint_states, the status after the move's
+    start) keep one, so a look takes a few messages."""
     time.sleep(LOOK_PERIOD_S)
+    empty = 0
     for _ in range(100_000):
         before = taken[0]
         ros.executor.spin_once(timeout_sec=0.0)
-        if taken[0] == before:
+        empty = empty + 1 if taken[0] == before else 0
+        if empty == 2:
             return
 
 
@@ -165,6 +170,31 @@ def _set_run_info(ros, harness: Harness, info: dict, timeout_s: float) -> None:
     result = _call(ros, harness, client, req, timeout_s, "run_info to be accepted", "record")
     if not result.results[0].successful:
         raise NodeFailure("record", f"refused run_info: {result.results[0].reason}")
+
+
+#: s: the sim holds at its first step with t ≥ end_time_s − 1 ns, stamped to the ns; a wait for that step's state
+#: allows this much
+END_TOLERANCE_S = 1e-6
+
+
+def set_sim_end(ros, harness: Harness, spec: RunSpec, t_end: float, timeout_s: float) -> None:
+    """End the lockstep sim's stepping at sim time ``t_end`` (its ``end_time_s``): the loop then holds there, so a
+    runner that looks late (a loaded machine) costs no further steps and the bag ends at the window's end. Once
+    under load, runners that took their messages late let the loops run 5-15 times the steps they needed. A
+    plant on the wall clock (vfd_sim behind drive_bridge) has no such parameter: nothing is set."""
+    if stack.realtime(spec):
+        return
+    from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+    from rcl_interfaces.srv import SetParameters
+
+    client = ros.node.create_client(SetParameters, "/crane/sim_node/set_parameters")
+    _wait(ros, harness, client.service_is_ready, timeout_s, "its set_parameters service", "sim_node")
+    req = SetParameters.Request(parameters=[Parameter(name="end_time_s", value=ParameterValue(
+        type=ParameterType.PARAMETER_DOUBLE, double_value=float(t_end)))])
+    result = _call(ros, harness, client, req, timeout_s, "end_time_s to be accepted", "sim_node")
+    ros.node.destroy_client(client)
+    if not result.results[0].successful:
+        raise NodeFailure("sim_node", f"refused end_time_s {t_end:g}: {result.results[0].reason}")
 
 
 #: how the controller's result messages begin (crane_controller.move.MoveMonitor and controller_node)
@@ -459,6 +489,11 @@ def _execute(spec: RunSpec, harness: Harness, ros, res: RunResult, startup_timeo
         ros.node.create_subscription(ControllerStatus, "/crane/controller/status", on_status, 1)
     ros.node.destroy_subscription(sway_sub)  # read for a valid estimate before the goal only
     _set_run_info(ros, harness, info, startup_timeout_s)
+    # the latest the move can end (its goal's timeout); cut to the residual window's end once the result is in
+    _, actual = stack.rope_length(spec)
+    from crane_description.physics import pendulum_period
+    move_start = max(t_accept_sim, info["move_start"])
+    set_sim_end(ros, harness, spec, move_start + goal_msg.timeout_s + 1.0, startup_timeout_s)
     wall_budget = 60.0 + 10.0 * (plan.duration + extra)
     if rf is None:  # the goal response was lost; the move runs (see above)
         print(f"run_scenario: {spec.name}: execute_move's goal response was lost (DDS); the outcome is taken "
@@ -482,11 +517,10 @@ def _execute(spec: RunSpec, harness: Harness, ros, res: RunResult, startup_timeo
                   "move_time": r.move_time}
     if status != "refused":
         # keep the lockstep loop running (the controller holds) until the residual window at the actual rope is
-        # in: the truth of an aborted move shows where it ended too
-        _, actual = stack.rope_length(spec)
-        from crane_description.physics import pendulum_period
-        t_needed = max(t_accept_sim, info["move_start"]) + plan.duration + 3.0 * pendulum_period(actual) * 1.1 + 0.5
-        _wait(ros, harness, lambda: _stamp_s(joints[-1]) >= t_needed, wall_budget,
+        # in, and no further: the truth of an aborted move shows where it ended too
+        t_needed = move_start + plan.duration + 3.0 * pendulum_period(actual) * 1.1 + 0.5
+        set_sim_end(ros, harness, spec, max(t_needed, _stamp_s(joints[-1])), startup_timeout_s)
+        _wait(ros, harness, lambda: _stamp_s(joints[-1]) >= t_needed - END_TOLERANCE_S, wall_budget,
               f"sim time {t_needed:.1f} s (the residual window)", plant, taken)
     res.loop_wall_s = time.monotonic() - t_move
     res.sim_s = _stamp_s(joints[-1]) - t_accept_sim

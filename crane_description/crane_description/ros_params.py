@@ -7,6 +7,9 @@
 - :func:`declare_parameters` declares every parameter with a descriptor carrying the description, unit, range
   (``floating_point_range`` / ``integer_range``), choices (``additional_constraints``) and ``read_only``, and
   returns the validated values.
+- :func:`on_set_parameters` takes the parameters a table marks settable (``read_only=False``) at run time: each
+  new value is checked against its row (type, range, choices) and handed to its handler; a refusal names the
+  parameter and the reason (rclpy refuses the read-only ones itself).
 - :func:`run_node` is the ``main`` of every node: prepare the arguments, build the node (a ``ValueError`` there
   exits 2 as "NODE: invalid parameter ..."), spin, and leave cleanly on SIGINT/SIGTERM (no traceback).
 """
@@ -205,6 +208,36 @@ def declare_parameters(node: Any, table: ParamTable) -> dict[str, Any]:
         node.declare_parameter(p.name, p.default, d)
     values = {p.name: node.get_parameter(p.name).value for p in table}
     return table.validate(values)
+
+
+def on_set_parameters(node: Any, table: ParamTable, handlers: dict[str, Callable[[Any], None]]) -> None:
+    """Take ``ros2 param set`` of the settable parameters of ``table``: one handler per name, called with the
+    checked value once every parameter of the request passed (a request is applied whole or not at all)."""
+    settable = {p.name for p in table if not p.read_only}
+    if set(handlers) != settable:
+        raise ValueError(f"{table.node}: handlers for {sorted(handlers)}, settable parameters {sorted(settable)}")
+
+    def callback(params):
+        from rcl_interfaces.msg import SetParametersResult
+
+        checked = []
+        for prm in params:
+            if prm.name not in handlers:
+                return SetParametersResult(successful=False, reason=f"{prm.name}: read-only")
+            row = table[prm.name]
+            try:
+                value = row.coerce(prm.value)
+            except ValueError as exc:
+                return SetParametersResult(successful=False, reason=str(exc))
+            problem = row.check(value)
+            if problem:
+                return SetParametersResult(successful=False, reason=f"{prm.name}: {problem}")
+            checked.append((prm.name, value))
+        for name, value in checked:
+            handlers[name](value)
+        return SetParametersResult(successful=True)
+
+    node.add_on_set_parameters_callback(callback)
 
 
 def run_node(table: ParamTable, factory: Callable[[], Any], argv: list[str] | None = None,

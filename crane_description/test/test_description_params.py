@@ -135,3 +135,36 @@ def test_node_declares_descriptors_and_refuses_set_and_bad_values(harness):
     assert r.returncode == 2 and "probe_node: invalid parameter: count: three is not allowed" in r.stderr
     r = _run("--ros-args", "-p", "rate:=200")
     assert r.returncode == 2 and "rate" in r.stderr and "≤ 100" in r.stderr
+
+
+def test_settable_parameters_are_checked_against_their_row_and_applied_whole():
+    """``on_set_parameters``: a request is applied only when every value passes its row (type, range); a
+    refusal names the parameter and why; a read-only name is refused; handlers must match the settable rows."""
+    pytest.importorskip("rcl_interfaces")
+    from rclpy.parameter import Parameter
+
+    from crane_description.ros_params import on_set_parameters
+
+    table = ParamTable("demo_node", "", [Param("crane", "hoang_lab", "crane"),
+                                         Param("end_time_s", 0.0, "end", unit="s", min=0.0, read_only=False),
+                                         Param("gain", 1.0, "gain", min=0.0, max=2.0, read_only=False)])
+
+    class Node:
+        def add_on_set_parameters_callback(self, cb):
+            self.cb = cb
+
+    node, got = Node(), []
+    on_set_parameters(node, table, {"end_time_s": lambda v: got.append(("end", v)),
+                                    "gain": lambda v: got.append(("gain", v))})
+    assert node.cb([Parameter("end_time_s", value=12.5), Parameter("gain", value=1.5)]).successful
+    assert got == [("end", 12.5), ("gain", 1.5)]
+    for params, reason in (([Parameter("end_time_s", value=-1.0)], "end_time_s: must be ≥ 0 s; got -1.0"),
+                           ([Parameter("gain", value=0.5), Parameter("gain", value=3.0)], "gain: must be ≤ 2; got 3.0"),
+                           ([Parameter("end_time_s", value="soon")], "end_time_s: expected float, got string 'soon'"),
+                           ([Parameter("crane", value="yusop_lab")], "crane: read-only")):
+        r = node.cb(params)
+        assert not r.successful and r.reason == reason, (r.reason, reason)
+    assert got == [("end", 12.5), ("gain", 1.5)]  # nothing of a refused request applied
+    assert node.cb([Parameter("end_time_s", value=3)]).successful and got[-1] == ("end", 3.0)  # an int: a float
+    with pytest.raises(ValueError, match="settable parameters"):
+        on_set_parameters(Node(), table, {"end_time_s": print})

@@ -59,13 +59,16 @@ PARAMS = ParamTable("sim_node", "the simulated crane: plant, drives, hook IMU, e
           min=0.0),
     Param("world_frame", "world", "frame_id of the markers and state_truth"),
     Param("max_steps", 0, "stop stepping after this many steps (0 = no limit)", min=0),
+    Param("end_time_s", 0.0, "sim time at which stepping ends and the state is held until a reset (0 = never); "
+          "settable while running (ros2 param set): a run tool sets the end of its window, so the run ends "
+          "there however late the tool looks", unit="s", min=0.0, read_only=False),
     Param("realtime_warn_factor", 0.95, "realtime mode: /diagnostics WARN when sim time advances slower than "
           "this fraction of wall time", min=0.0, max=1.0),
 ])
 
 #: sim_node parameters that are not SimConfig fields
 NODE_ONLY = ("mode", "real_time_factor", "cmd_timeout_s", "publish_visualization", "visualization_period_s", "world_frame",
-             "max_steps", "realtime_warn_factor")
+             "max_steps", "end_time_s", "realtime_warn_factor")
 
 
 def _windows(values: list[float], name: str) -> tuple[tuple[float, float], ...]:

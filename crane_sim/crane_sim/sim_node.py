@@ -5,7 +5,8 @@ Publishes (namespace ``/crane``): ``joint_states`` (sensor_msgs/JointState: trol
 ``hook/imu`` (sensor_msgs/Imu, frame from the crane's imu.frame_id), ``state_truth`` (crane_msgs/CraneState),
 ``visualization`` (visualization_msgs/MarkerArray) and ``/clock``. Subscribes ``cmd`` (crane_msgs/AxisCommand).
 Services: ``reset`` (crane_msgs/srv/ResetSim), ``sim/stop`` (std_srvs/Trigger: stop stepping, hold the state;
-``stop`` is the controller's controlled stop).
+``stop`` is the controller's controlled stop). ``max_steps`` and ``end_time_s`` end stepping the same way;
+``end_time_s`` may be set while the sim runs (``ros2 param set``: the run tools set the end of their window).
 
 Time (docs/architecture.md "Time", the one description of the protocol): ``mode:=lockstep`` (default) publishes
 the state of t_k (IMU samples, joint_states, state_truth, /clock) and steps to t_{k+1} when the ``cmd`` stamped t_k
@@ -29,7 +30,7 @@ import time
 
 from crane_description.cdr import Codec
 from crane_description.ros_common import NS, diagnostics, stamp_ns, to_stamp, wall_timer
-from crane_description.ros_params import declare_parameters, run_node
+from crane_description.ros_params import declare_parameters, on_set_parameters, run_node
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.node import Node
@@ -80,6 +81,8 @@ class SimNode(Node):
         self._pace_timer = None  #: one wall timer, re-armed for each paced step (creating one per step costs more)
         self._pacing = False  #: the pace timer is armed: a step is due at its expiry
         self.max_steps = p["max_steps"]
+        self.end_time_s = p["end_time_s"]
+        on_set_parameters(self, PARAMS, {"end_time_s": self._set_end_time})
         self.publish_markers = p["publish_visualization"]
         self.marker_period_s = p["visualization_period_s"]
         self.world_frame = p["world_frame"]
@@ -87,6 +90,7 @@ class SimNode(Node):
         self.rejected = 0
         self.timeouts = 0
         self.stopped = False
+        self.stop_reason = ""  #: what ended stepping: sim/stop, max_steps or end_time_s
         self.answered = False  #: lockstep: a cmd answered a state (timeouts count only from then on)
         self._stepped_for: int | None = None  #: lockstep: the state stamp (ns) whose answer was acted on
         self._waiting_since = time.monotonic()
@@ -206,11 +210,25 @@ class SimNode(Node):
         self._pacing = False
 
     # ---- stepping ----------------------------------------------------------------------------------------
-    def _advance(self) -> None:
+    def _set_end_time(self, value: float) -> None:
+        self.end_time_s = value
+        self.get_logger().info(f"end_time_s set to {value:g} s at t = {self.sim.t:.3f} s"
+                               + ("" if value <= 0 or self.sim.t < value - 1e-9 else ": holding from the next step"))
+
+    def _end_reached(self) -> str:
+        """Why stepping ends here ('' while it goes on): ``max_steps`` or ``end_time_s`` reached."""
         if self.max_steps and self.sim.k >= self.max_steps:
+            return f"max_steps {self.max_steps}"
+        if self.end_time_s > 0 and self.sim.t >= self.end_time_s - 1e-9:
+            return f"end_time_s {self.end_time_s:g} s"
+        return ""
+
+    def _advance(self) -> None:
+        why = self._end_reached()
+        if why:
             if not self.stopped:
-                self.stopped = True
-                self.get_logger().info(f"max_steps {self.max_steps} reached at t = {self.sim.t:.3f} s; holding")
+                self.stopped, self.stop_reason = True, f"{why} reached"
+                self.get_logger().info(f"{why} reached at t = {self.sim.t:.3f} s; holding until a reset")
             return
         out = self.sim.step()
         for axis in out.end_stop_hits:
@@ -259,7 +277,7 @@ class SimNode(Node):
         self._rate_mark = (self._wall_start, 0.0)
         self._cancel_pace_timer()
         self._pace, self._stepped_for, self._last_cmd_raw = None, None, b""
-        self.stopped = False
+        self.stopped, self.stop_reason = False, ""
         self._next_marker_t = 0.0
         self._publish_state(self.sim.take_imu())
         self._waiting_since = time.monotonic()
@@ -267,7 +285,7 @@ class SimNode(Node):
         return res
 
     def _on_stop(self, req: Trigger.Request, res: Trigger.Response) -> Trigger.Response:
-        self.stopped = True
+        self.stopped, self.stop_reason = True, "sim/stop called"
         res.success, res.message = True, f"simulation stopped at t = {self.sim.t:.3f} s (reset to restart)"
         return res
 
@@ -287,7 +305,7 @@ class SimNode(Node):
         problems = [m for m, bad in (("rejected commands", self.rejected), ("lockstep timeouts", self.timeouts),
                                      (f"slower than real time ({factor:.2f}x)", slow),
                                      ("end stop hits", hits)) if bad]
-        message = "stopped" if self.stopped else ("; ".join(problems) if problems else
+        message = f"stopped ({self.stop_reason})" if self.stopped else ("; ".join(problems) if problems else
                                                   "waiting for the first cmd" if self.mode == "lockstep"
                                                   and not self.answered else "running")
         wall = time.monotonic() - self._wall_start

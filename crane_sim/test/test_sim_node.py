@@ -156,6 +156,45 @@ def test_free_swing_through_dds_has_the_pendulum_period(ros, sim):
     assert period == pytest.approx(2 * math.pi * math.sqrt(1.2 / 9.81), rel=0.003)
 
 
+def _set(ros, name, value):
+    from rcl_interfaces.srv import SetParameters
+    from rclpy.parameter import Parameter
+
+    client = ros.wait_for_service(SetParameters, "/crane/sim_node/set_parameters", timeout_s=20)
+    return ros.call(client, SetParameters.Request(parameters=[Parameter(name, value=value).to_parameter_msg()]))\
+        .results[0]
+
+
+def test_end_time_s_set_while_running_holds_the_loop_there_until_a_reset(ros, sim):
+    """The run tools' end of window: set at run time, the sim steps up to the first t ≥ end_time_s and then
+    holds — an answering cmd steps nothing — until a reset; bad values are refused with the reason."""
+    _, topics, pub, reset = sim
+    assert ros.call(reset, ResetSim.Request(to_rest=True)).success
+    ros.spin_until(lambda: _ns(topics["truth"][-1].header.stamp) == 0, 10, "the reset state")
+    for name, value, reason in (("end_time_s", -1.0, "end_time_s out of range Min: 0.0"),
+                                ("end_time_s", "soon", "Wrong parameter type"),
+                                ("crane", "yusop_lab", "read-only")):
+        r = _set(ros, name, value)
+        assert not r.successful and reason in r.reason, (name, r.reason)
+    assert _set(ros, "end_time_s", 0.1).successful
+    _answer(ros, pub, topics, AxisCommand.MODE_ACCELERATION, 0.5, 5)  # t = 0.02 .. 0.1
+    assert _ns(topics["truth"][-1].header.stamp) == 100_000_000
+    count = len(topics["truth"])
+    cmd = AxisCommand(mode=AxisCommand.MODE_ACCELERATION, trolley=0.5)
+    cmd.header.stamp = topics["truth"][-1].header.stamp
+    pub.publish(cmd)
+    ros.spin_for(0.5)
+    assert len(topics["truth"]) == count  # answered, and held: t = 0.1 is the end
+    diag = ros.collect(DiagnosticArray, "/diagnostics")
+    ros.spin_until(lambda: any(st.message == "stopped (end_time_s 0.1 s reached)" for d in diag for st in d.status),
+                   5, "diagnostics saying why the sim holds")
+    assert _set(ros, "end_time_s", 0.0).successful
+    assert ros.call(reset, ResetSim.Request(to_rest=True)).success  # a reset clears the hold
+    ros.spin_until(lambda: _ns(topics["truth"][-1].header.stamp) == 0, 10, "the reset state")
+    _answer(ros, pub, topics, AxisCommand.MODE_ACCELERATION, 0.0, 7)
+    assert _ns(topics["truth"][-1].header.stamp) == 140_000_000
+
+
 @pytest.mark.parametrize("params, expected", [
     ({"crane": "no_such_crane"}, "crane: unknown crane 'no_such_crane'"),
     ({"control_period": 0.0015}, "control_period: 0.0015 s must be a multiple of physics_dt"),
