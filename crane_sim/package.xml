@@ -22,6 +22,7 @@
   <!-- optional: a C compiler (cc) for the compiled backend; without one the numpy path runs -->
   <test_depend>python3-cranebench</test_depend>  <!-- optional comparison plant (test skipped without it) -->
   <test_depend>python3-pytest</test_depend>
+  <test_depend>rcl_interfaces</test_depend>
   <export>
     <build_type>ament_python</build_type>
   </export>
