@@ -23,6 +23,7 @@ normalized residual = residual amplitude (half peak-to-peak) / θ_ss.
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
@@ -150,21 +151,54 @@ def _steady_state(t: np.ndarray, sway: np.ndarray, window: tuple[float, float]) 
     return float(abs(sway[sel].mean()))
 
 
-def reproduce_rows(window: tuple[float, float] = (25.0, 45.0)) -> list[Row]:
-    """[kress] rows: Table 2 (21 printed residuals), the length-factor curve (8 points of the reconstructed
-    analytic curve, crane_description.physics.length_factor_residual) and the steady-state angle — all three
-    studies as columns of one batched run (the same numbers as :func:`table2`, :func:`normalized_residual` and
-    :func:`steady_state_angle`, a third of the time)."""
+#: [kress] Sec. 3.2's speed discretizations N:1 and the notch on/off pair, studied beside the rows
+SPEED_STEPS = (2, 3, 4, 5, 10, 20, 50)
+PREFILTER = (True, False)
+
+
+@dataclass(frozen=True)
+class Studies:
+    """Every [kress] study of this module, from one batched run (:func:`studies`)."""
+
+    table2: np.ndarray  #: rad, residual p2p of each TABLE2 row
+    length_factor: np.ndarray  #: normalized residual at each LENGTH_FACTORS
+    steady_state: float  #: rad, |mean sway| of the force step without friction
+    prefilter: np.ndarray  #: normalized residual with and without the notch (PREFILTER)
+    speed_steps: np.ndarray  #: normalized residual at each SPEED_STEPS (notch output quantized N:1)
+
+
+def studies(window: tuple[float, float] = (25.0, 45.0)) -> Studies:
+    """Table 2, the length-factor curve, the steady state, the notch on/off and the speed discretizations as
+    columns of one batched run: the same numbers as :func:`table2`, :func:`normalized_residual` and
+    :func:`steady_state_angle` (a column does not depend on its neighbours: the tests check it), for the cost of
+    one run — the per-step cost is Python's."""
     lfs = np.array(LENGTH_FACTORS)
-    n2, nl = len(TABLE2), len(lfs)
-    co = np.concatenate([[r[2] for r in TABLE2], np.zeros(nl + 1)])
-    st = np.concatenate([[r[1] for r in TABLE2], np.zeros(nl + 1)])
-    lf = np.concatenate([np.ones(n2), lfs, [1.0]])
-    step = np.concatenate([np.full(n2, STEP_ANGLE), np.full(nl, SMALL_STEP_ANGLE), [STEP_ANGLE]])
-    t, sway, theta_ss = simulate(co, st, length_factor=lf, step_angle=step, t_end=window[1])
+    n2, nl, npf, nq = len(TABLE2), len(lfs), len(PREFILTER), len(SPEED_STEPS)
+    rest = nl + 1 + npf + nq
+    co = np.concatenate([[r[2] for r in TABLE2], np.zeros(rest)])
+    st = np.concatenate([[r[1] for r in TABLE2], np.zeros(rest)])
+    lf = np.concatenate([np.ones(n2), lfs, np.ones(1 + npf + nq)])
+    step = np.concatenate([np.full(n2, STEP_ANGLE), np.full(nl, SMALL_STEP_ANGLE), [STEP_ANGLE],
+                           np.full(npf + nq, SMALL_STEP_ANGLE)])
+    pf = np.concatenate([np.ones(n2 + nl + 1, bool), PREFILTER, np.ones(nq, bool)])
+    quant = np.concatenate([np.zeros(n2 + nl + 1 + npf, int), SPEED_STEPS])
+    t, sway, theta_ss = simulate(co, st, length_factor=lf, step_angle=step, prefilter=pf, speed_steps=quant,
+                                 t_end=window[1])
     p2p = peak_to_peak(t, sway, window)
+    norm = _normalized(p2p, theta_ss)
+    k = n2 + nl + 1
+    return Studies(table2=p2p[:n2], length_factor=norm[n2:n2 + nl],
+                   steady_state=_steady_state(t, sway[:, n2 + nl], window),
+                   prefilter=norm[k:k + npf], speed_steps=norm[k + npf:])
+
+
+def reproduce_rows(window: tuple[float, float] = (25.0, 45.0), found: Studies | None = None) -> list[Row]:
+    """[kress] rows: Table 2 (21 printed residuals), the length-factor curve (8 points of the reconstructed
+    analytic curve, crane_description.physics.length_factor_residual) and the steady-state angle, from
+    :func:`studies` (``found``: its result, when the caller has it already)."""
+    found = found if found is not None else studies(window)
     rows = []
-    for r in _table2_dicts(p2p[:n2]):
+    for r in _table2_dicts(found.table2):
         tol = max(0.15 * r["paper"], 0.002)
         rows.append(Row(source="[kress] Table 2", quantity=f"residual p2p, stiction/Coulomb {r['ratio']}, "
                         f"Fs {r['stiction']:g} N, Fc {r['coulomb']:g} N", ours=round(r["ours"], 6), unit="rad",
@@ -172,8 +206,7 @@ def reproduce_rows(window: tuple[float, float] = (25.0, 45.0)) -> list[Row]:
                         why="paper prints 1-2 significant digits and not its friction law (ours: Karnopp "
                             "stick-slip); 15 % (at least 0.002 rad) still separates rows whose Coulomb force "
                             "differs by 25 N"))
-    normalized = _normalized(p2p[n2:n2 + nl], theta_ss[n2:n2 + nl])
-    for x_lf, x in zip(lfs, normalized):
+    for x_lf, x in zip(LENGTH_FACTORS, found.length_factor):
         ref = float(length_factor_residual(x_lf, ZETA))
         rows.append(Row(source="[kress] Fig. 3", quantity=f"normalized residual at length factor {x_lf:g}",
                         ours=round(float(x), 6), unit="1", tolerance=round(0.05 * ref, 6), provenance=RECONSTRUCTED,
@@ -181,7 +214,7 @@ def reproduce_rows(window: tuple[float, float] = (25.0, 45.0)) -> list[Row]:
                         why="Fig. 3 is not printed as numbers: the reference is the notch's analytic residual "
                             "|N(j w/sqrt(LF))|; 5 % = the nonlinear plant's amplitude-dependent detuning"))
     rows.append(Row(source="[kress] Sec. 3", quantity="steady-state angle of the force step, no friction",
-                    ours=round(_steady_state(t, sway[:, -1], window), 6), unit="rad", tolerance=0.005,
+                    ours=round(found.steady_state, 6), unit="rad", tolerance=0.005,
                     provenance=PRINTED, paper=0.1,
                     why="paper: 'approximately 0.1 rad'; the step F0 = (M+m) g 0.1 is chosen for it, so the row "
                         "checks only the plant's statics", discriminating=False))

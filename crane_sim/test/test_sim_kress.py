@@ -10,8 +10,14 @@ from crane_sim import repro_kress as r4
 
 
 @pytest.fixture(scope="module")
-def rows():
-    return r4.reproduce_rows()
+def found():
+    """Every study of the module in one batched 45 s run (r4.studies)."""
+    return r4.studies()
+
+
+@pytest.fixture(scope="module")
+def rows(found):
+    return r4.reproduce_rows(found=found)
 
 
 def _table2(rows):
@@ -80,16 +86,17 @@ def test_steady_state_angle(rows):
     assert x.ours == pytest.approx(0.1, rel=0.05)
 
 
-def test_tuned_notch_removes_residual_unfiltered_step_does_not():
-    res, raw = r4.normalized_residual(prefilter=[True, False])  # one batched run, a column each
+def test_tuned_notch_removes_residual_unfiltered_step_does_not(found):
+    assert r4.PREFILTER == (True, False)
+    res, raw = found.prefilter
     assert res < 1e-3
     assert raw == pytest.approx(1.0, rel=0.02)
 
 
-def test_speed_discretization_needs_10_to_1():
+def test_speed_discretization_needs_10_to_1(found):
     """[kress] Sec. 3.2: discretizations below 10:1 greatly increase the residual (round quantizer)."""
-    steps = np.array([2, 3, 4, 5, 10, 20, 50])
-    res = r4.normalized_residual(speed_steps=steps)
+    assert r4.SPEED_STEPS == (2, 3, 4, 5, 10, 20, 50)
+    res = found.speed_steps
     coarse, fine = res[:4], res[4:]
     assert coarse.mean() >= 3.0 * fine.mean()
     assert res[3] >= 3.0 * res[4]  # 5:1 vs 10:1
