@@ -44,8 +44,11 @@ def test_nonlinear_prediction_matches_crane_sim(crane_name):
     distance = min(4.0, 0.4 * (lim.position_max - lim.position_min))
     checked = 0
     for m in METHOD_TABLE:
+        # auto's plan is one of its candidates' (checked here on their own): 3 design lengths per candidate instead
+        # of 9 still give it a band-designed plan to predict, for a third of its ~7 s (industrial_overhead_5t)
+        options = {"auto_design_points": 3} if m.name == "auto" else {}
         req = PlanRequest.move(distance, start=lim.position_min + 0.05 * (lim.position_max - lim.position_min),
-                               method=m.name, dt=0.01, reduce_velocity_if_infeasible=True)
+                               method=m.name, dt=0.01, reduce_velocity_if_infeasible=True, options=options)
         try:
             p = plan(with_auto_tolerance(req, crane), crane)
         except PlanningError:
