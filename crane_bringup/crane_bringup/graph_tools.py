@@ -75,6 +75,25 @@ class _Node:
             self.rclpy.spin_once(self.node, timeout_sec=0.05)
         return True
 
+    def call_idempotent(self, client, request, timeout_s: float, retry_s: float = 2.0):
+        """The first answer to ``request`` within ``timeout_s``, asking again every ``retry_s`` (None: none came).
+        For requests that may be repeated (parameter reads): Fast DDS can drop a response whose path back to this
+        client is not matched yet ("failed to send response (timeout)"; ``wait_for_service`` only says the
+        request path is), and then no answer comes to that request at all."""
+        deadline = time.monotonic() + timeout_s
+        futures = [client.call_async(request)]
+        sent = time.monotonic()
+        while time.monotonic() < deadline:
+            done = next((f for f in futures if f.done()), None)
+            if done is not None:
+                return done.result()
+            if time.monotonic() - sent >= retry_s:
+                futures.append(client.call_async(request))
+                sent = time.monotonic()
+            self.rclpy.spin_once(self.node, timeout_sec=0.05)
+        done = next((f for f in futures if f.done()), None)
+        return None if done is None else done.result()
+
     def close(self) -> None:
         self.node.destroy_node()
         self.rclpy.try_shutdown()
@@ -309,19 +328,19 @@ def param_get_main(argv: list[str] | None = None) -> int:
                 lc = ros.node.create_client(ListParameters, f"{node_name}/list_parameters")
                 if not lc.wait_for_service(timeout_sec=args.timeout_s):
                     return _no_node(ros, node_name, args.timeout_s)
-                fut = lc.call_async(ListParameters.Request())
-                if not ros.spin_until(fut.done, args.timeout_s):
+                listed = ros.call_idempotent(lc, ListParameters.Request(), args.timeout_s)
+                if listed is None:
                     print(f"param_get: no answer from {node_name} within {args.timeout_s} s", file=sys.stderr)
                     return 1
-                names = sorted(fut.result().result.names)
+                names = sorted(listed.result.names)
             client = ros.node.create_client(GetParameters, f"{node_name}/get_parameters")
             if not client.wait_for_service(timeout_sec=args.timeout_s):
                 return _no_node(ros, node_name, args.timeout_s)
-            fut = client.call_async(GetParameters.Request(names=names))
-            if not ros.spin_until(fut.done, args.timeout_s):
+            got = ros.call_idempotent(client, GetParameters.Request(names=names), args.timeout_s)
+            if got is None:
                 print(f"param_get: no answer from {node_name} within {args.timeout_s} s", file=sys.stderr)
                 return 1
-            answer = list(fut.result().values)
+            answer = list(got.values)
             raw = dict(zip(names, answer)) if len(answer) == len(names) else {}  # unknown names: an empty answer
             values = {n: parameter_value(raw[n]) if n in raw else None for n in names}
             unset = [n for n, v in values.items() if v is None]
