@@ -41,6 +41,12 @@ SKIP = {
                                                     "pseudo-terminal are tested in test_controller_teleop_dds",
     "./crane run crane_bringup topic_pub /crane/cmd crane_msgs/msg/AxisCommand '{mode: 0, trolley: 0.5}' --rate 10":
         "publishes until Ctrl-C; topic_pub is tested in test_bringup_topic_tools",
+    "./crane run crane_bringup service_call /crane/sim_node/set_parameters rcl_interfaces/srv/SetParameters "
+    "\"{parameters: [{name: end_time_s, value: {type: 3, double_value: 30.0}}]}\"":
+        "needs a running sim_node; end_time_s through set_parameters is tested in crane_sim's test_sim_node, "
+        "service_call in test_bringup_tools_graph",
+    "./crane run crane_bringup param_get /crane/sim_node end_time_s":
+        "needs a running sim_node; param_get is tested in test_bringup_tools_graph",
 }
 #: stacks shown in READMEs that other tests run: README -> why
 STACK_COVERED = {

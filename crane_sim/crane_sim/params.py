@@ -60,8 +60,8 @@ PARAMS = ParamTable("sim_node", "the simulated crane: plant, drives, hook IMU, e
     Param("world_frame", "world", "frame_id of the markers and state_truth"),
     Param("max_steps", 0, "stop stepping after this many steps (0 = no limit)", min=0),
     Param("end_time_s", 0.0, "sim time at which stepping ends and the state is held until a reset (0 = never); "
-          "settable while running (ros2 param set): a run tool sets the end of its window, so the run ends "
-          "there however late the tool looks", unit="s", min=0.0, read_only=False),
+          "settable while running (the node's set_parameters service): a run tool sets the end of its window, "
+          "so the run ends there however late the tool looks", unit="s", min=0.0, read_only=False),
     Param("realtime_warn_factor", 0.95, "realtime mode: /diagnostics WARN when sim time advances slower than "
           "this fraction of wall time", min=0.0, max=1.0),
 ])

@@ -6,7 +6,8 @@ Publishes (namespace ``/crane``): ``joint_states`` (sensor_msgs/JointState: trol
 ``visualization`` (visualization_msgs/MarkerArray) and ``/clock``. Subscribes ``cmd`` (crane_msgs/AxisCommand).
 Services: ``reset`` (crane_msgs/srv/ResetSim), ``sim/stop`` (std_srvs/Trigger: stop stepping, hold the state;
 ``stop`` is the controller's controlled stop). ``max_steps`` and ``end_time_s`` end stepping the same way;
-``end_time_s`` may be set while the sim runs (``ros2 param set``: the run tools set the end of their window).
+``end_time_s`` may be set while the sim runs (its ``set_parameters`` service: the run tools set the end of their
+window).
 
 Time (docs/architecture.md "Time", the one description of the protocol): ``mode:=lockstep`` (default) publishes
 the state of t_k (IMU samples, joint_states, state_truth, /clock) and steps to t_{k+1} when the ``cmd`` stamped t_k
