@@ -79,6 +79,10 @@ def test_the_metrics_are_the_bags_truth(session, name):
     # has passed its first two impulses' ramps (0.25 + 0.5 of the step) and not its third (at T = 2.2 s)
     assert got["v_release"] == pytest.approx(V if name == "unshaped" else 0.75 * V, abs=0.02)
     assert bag.truth.t[-1] >= got["window_end"] - 1e-9 and got["residual_periods"] == pytest.approx(3.0)
+    # and no further: the sim holds at the session's end (end_time_s), however late the runner looked (runners
+    # that read late once let these loops run 5,000-11,000 steps against ~700 needed)
+    end = runs[name]["plan"]["session_end"]
+    assert end - 1e-6 <= bag.truth.t[-1] < end + 0.02 + 1e-6, (bag.truth.t[-1], end)
 
 
 def test_the_bag_holds_the_joy_the_controller_played(session):
