@@ -90,8 +90,7 @@ class SimNode(Node):
         self.realtime_warn_factor = p["realtime_warn_factor"]
         self.rejected = 0
         self.timeouts = 0
-        self.stopped = False
-        self.stop_reason = ""  #: what ended stepping: sim/stop, max_steps or end_time_s
+        self.stop_reason = ""  #: what ended stepping ('' while it goes on): sim/stop, max_steps or end_time_s
         self.answered = False  #: lockstep: a cmd answered a state (timeouts count only from then on)
         self._stepped_for: int | None = None  #: lockstep: the state stamp (ns) whose answer was acted on
         self._waiting_since = time.monotonic()
@@ -211,6 +210,11 @@ class SimNode(Node):
         self._pacing = False
 
     # ---- stepping ----------------------------------------------------------------------------------------
+    @property
+    def stopped(self) -> bool:
+        """Stepping has ended (sim/stop, max_steps or end_time_s) until a reset."""
+        return bool(self.stop_reason)
+
     def _set_end_time(self, value: float) -> None:
         self.end_time_s = value
         self.get_logger().info(f"end_time_s set to {value:g} s at t = {self.sim.t:.3f} s"
@@ -228,7 +232,7 @@ class SimNode(Node):
         why = self._end_reached()
         if why:
             if not self.stopped:
-                self.stopped, self.stop_reason = True, f"{why} reached"
+                self.stop_reason = f"{why} reached"
                 self.get_logger().info(f"{why} reached at t = {self.sim.t:.3f} s; holding until a reset")
             return
         out = self.sim.step()
@@ -278,7 +282,7 @@ class SimNode(Node):
         self._rate_mark = (self._wall_start, 0.0)
         self._cancel_pace_timer()
         self._pace, self._stepped_for, self._last_cmd_raw = None, None, b""
-        self.stopped, self.stop_reason = False, ""
+        self.stop_reason = ""
         self._next_marker_t = 0.0
         self._publish_state(self.sim.take_imu())
         self._waiting_since = time.monotonic()
@@ -286,7 +290,7 @@ class SimNode(Node):
         return res
 
     def _on_stop(self, req: Trigger.Request, res: Trigger.Response) -> Trigger.Response:
-        self.stopped, self.stop_reason = True, "sim/stop called"
+        self.stop_reason = "sim/stop called"
         res.success, res.message = True, f"simulation stopped at t = {self.sim.t:.3f} s (reset to restart)"
         return res
 
