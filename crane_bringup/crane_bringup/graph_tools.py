@@ -76,23 +76,12 @@ class _Node:
         return True
 
     def call_idempotent(self, client, request, timeout_s: float, retry_s: float = 2.0):
-        """The first answer to ``request`` within ``timeout_s``, asking again every ``retry_s`` (None: none came).
-        For requests that may be repeated (parameter reads): Fast DDS can drop a response whose path back to this
-        client is not matched yet ("failed to send response (timeout)"; ``wait_for_service`` only says the
-        request path is), and then no answer comes to that request at all."""
-        deadline = time.monotonic() + timeout_s
-        futures = [client.call_async(request)]
-        sent = time.monotonic()
-        while time.monotonic() < deadline:
-            done = next((f for f in futures if f.done()), None)
-            if done is not None:
-                return done.result()
-            if time.monotonic() - sent >= retry_s:
-                futures.append(client.call_async(request))
-                sent = time.monotonic()
-            self.rclpy.spin_once(self.node, timeout_sec=0.05)
-        done = next((f for f in futures if f.done()), None)
-        return None if done is None else done.result()
+        """The first answer to ``request`` within ``timeout_s``, asking again every ``retry_s`` (None: none came);
+        for requests that may be repeated (parameter reads): ``crane_description.ros_common.call_with_retry``."""
+        from crane_description.ros_common import call_with_retry
+
+        return call_with_retry(client, request, timeout_s, retry_s,
+                               lambda: self.rclpy.spin_once(self.node, timeout_sec=0.05))[0]
 
     def close(self) -> None:
         self.node.destroy_node()

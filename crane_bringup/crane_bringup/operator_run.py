@@ -98,22 +98,16 @@ def execute(spec: RunSpec, harness, ros, res, startup_timeout_s: float, session:
     """Start controller_node with the script (the recorder runs already: :func:`prepare`), wait for the
     session's end in sim time; fills ``res``."""
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-    from sensor_msgs.msg import JointState
 
     from crane_msgs.msg import ControllerStatus
 
-    from .runner import END_TOLERANCE_S, NodeFailure, _check, _stamp_s, _wait, recording, set_sim_end, wait_recorder
+    from .runner import (END_TOLERANCE_S, NodeFailure, _check, _stamp_s, _wait, newest_joint_states, recording,
+                         set_sim_end, wait_recorder)
 
-    # the newest joint_states only (its stamp is the session's sim time), taken by looks (runner._look): a runner
-    # that took every state as it came fell behind a loaded machine's loop, which ran on meanwhile
-    latest = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
-    joints: list = []  # [the newest JointState]
+    # the newest joint_states only, taken by looks (runner._look): a runner that took every state as it came fell
+    # behind a loaded machine's loop, which ran on meanwhile
     taken = [0]  # callbacks of the subscriptions below (runner._look)
-
-    def on_joints(msg) -> None:
-        joints[:] = [msg]
-        taken[0] += 1
-    ros.node.create_subscription(JointState, "/crane/joint_states", on_joints, latest)
+    joints = newest_joint_states(ros, taken)
     states: dict[int, tuple[float, str]] = {}  # controller state -> (first sim time, its message)
 
     newest = [-1.0]  # sim time of the newest status taken

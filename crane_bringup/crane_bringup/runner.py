@@ -136,40 +136,38 @@ SERVICE_RETRY_S = 15.0
 
 def _call(ros, harness: Harness, client, req, timeout_s: float, what: str, node: str):
     """The answer of ``client`` to ``req`` within ``timeout_s``, asking again every :data:`SERVICE_RETRY_S`
-    without one (the first of the calls' answers is taken)."""
-    deadline = time.monotonic() + timeout_s
-    futures = [client.call_async(req)]
-    sent = time.monotonic()
-    while time.monotonic() < deadline:
-        _check(harness)
-        done = next((f for f in futures if f.done()), None)
-        if done is not None:
-            return done.result()
-        if time.monotonic() - sent >= SERVICE_RETRY_S:
-            print(f"run_scenario: no answer from {node} within {SERVICE_RETRY_S:g} s ({what}): asking again",
-                  file=sys.stderr, flush=True)
-            futures.append(client.call_async(req))
-            sent = time.monotonic()
-        ros.executor.spin_once(timeout_sec=0.05)
-    done = next((f for f in futures if f.done()), None)
-    if done is not None:
-        return done.result()
-    raise _timed_out(harness, node, f"timed out after {timeout_s:.0f} s waiting for {what} ({len(futures)} requests "
-                     "sent)")
+    without one (the first of the calls' answers is taken; ``crane_description.ros_common.call_with_retry``)."""
+    from crane_description.ros_common import call_with_retry
+
+    def say_again() -> None:
+        print(f"run_scenario: no answer from {node} within {SERVICE_RETRY_S:g} s ({what}): asking again",
+              file=sys.stderr, flush=True)
+    answer, sent = call_with_retry(client, req, timeout_s, SERVICE_RETRY_S,
+                                   lambda: ros.executor.spin_once(timeout_sec=0.05),
+                                   each_look=lambda: _check(harness), on_retry=say_again)
+    if answer is not None:
+        return answer
+    raise _timed_out(harness, node, f"timed out after {timeout_s:.0f} s waiting for {what} ({sent} requests sent)")
+
+
+def _set_parameter(ros, harness: Harness, node_name: str, name: str, value, timeout_s: float, node: str) -> None:
+    """Set one parameter of a running node through its ``set_parameters`` service (``node_name``: its full
+    name); a refusal is the node's failure, with its reason."""
+    from rcl_interfaces.srv import SetParameters
+    from rclpy.parameter import Parameter
+
+    client = ros.node.create_client(SetParameters, f"{node_name}/set_parameters")
+    _wait(ros, harness, client.service_is_ready, timeout_s, "its set_parameters service", node)
+    req = SetParameters.Request(parameters=[Parameter(name, value=value).to_parameter_msg()])
+    result = _call(ros, harness, client, req, timeout_s, f"{name} to be accepted", node)
+    ros.node.destroy_client(client)
+    if not result.results[0].successful:
+        raise NodeFailure(node, f"refused {name}: {result.results[0].reason}")
 
 
 def _set_run_info(ros, harness: Harness, info: dict, timeout_s: float) -> None:
     """Give the recorder the run information once the plan is known (its ``run_info`` parameter)."""
-    from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
-    from rcl_interfaces.srv import SetParameters
-
-    client = ros.node.create_client(SetParameters, "/recorder/set_parameters")
-    _wait(ros, harness, client.service_is_ready, timeout_s, "its set_parameters service", "record")
-    req = SetParameters.Request(parameters=[Parameter(name="run_info", value=ParameterValue(
-        type=ParameterType.PARAMETER_STRING, string_value=json.dumps(info)))])
-    result = _call(ros, harness, client, req, timeout_s, "run_info to be accepted", "record")
-    if not result.results[0].successful:
-        raise NodeFailure("record", f"refused run_info: {result.results[0].reason}")
+    _set_parameter(ros, harness, "/recorder", "run_info", json.dumps(info), timeout_s, "record")
 
 
 #: s: the sim holds at its first step with t ≥ end_time_s − 1 ns, stamped to the ns; a wait for that step's state
@@ -182,19 +180,8 @@ def set_sim_end(ros, harness: Harness, spec: RunSpec, t_end: float, timeout_s: f
     runner that looks late (a loaded machine) costs no further steps and the bag ends at the window's end. Once
     under load, runners that took their messages late let the loops run 5-15 times the steps they needed. A
     plant on the wall clock (vfd_sim behind drive_bridge) has no such parameter: nothing is set."""
-    if stack.realtime(spec):
-        return
-    from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
-    from rcl_interfaces.srv import SetParameters
-
-    client = ros.node.create_client(SetParameters, "/crane/sim_node/set_parameters")
-    _wait(ros, harness, client.service_is_ready, timeout_s, "its set_parameters service", "sim_node")
-    req = SetParameters.Request(parameters=[Parameter(name="end_time_s", value=ParameterValue(
-        type=ParameterType.PARAMETER_DOUBLE, double_value=float(t_end)))])
-    result = _call(ros, harness, client, req, timeout_s, "end_time_s to be accepted", "sim_node")
-    ros.node.destroy_client(client)
-    if not result.results[0].successful:
-        raise NodeFailure("sim_node", f"refused end_time_s {t_end:g}: {result.results[0].reason}")
+    if not stack.realtime(spec):
+        _set_parameter(ros, harness, "/crane/sim_node", "end_time_s", float(t_end), timeout_s, "sim_node")
 
 
 #: how the controller's result messages begin (crane_controller.move.MoveMonitor and controller_node)
@@ -347,26 +334,33 @@ def _run_one(spec: RunSpec, bag_dir: str, domain: int, log_dir: str, startup_tim
     return res.as_dict()
 
 
-def _execute(spec: RunSpec, harness: Harness, ros, res: RunResult, startup_timeout_s: float,
-             kill_after_s: float | None, kill_node: str) -> None:
-    from rclpy.action import ActionClient
+def newest_joint_states(ros, taken: list[int]) -> list:
+    """Subscribe to the newest ``joint_states`` only (its stamp is the run's sim time; one kept, so a look takes
+    one) and return the list that holds it; each message counts in ``taken`` (:func:`_look`)."""
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
     from sensor_msgs.msg import JointState
 
-    from crane_msgs.action import ExecuteMove
-    from crane_msgs.msg import ControllerStatus, SwayEstimate
-    from crane_msgs.srv import PlanMove
-
-    # the newest joint_states only (its stamp is the run's sim time): one kept, so a look takes one
     newest = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
-    plant = "drive_bridge" if spec.plant == "modbus" else "sim_node"  # the node that publishes joint_states
     joints: list = []  # [the newest JointState]
-    taken = [0]  # callbacks of these subscriptions (_look)
 
     def on_joints(msg) -> None:
         joints[:] = [msg]
         taken[0] += 1
     ros.node.create_subscription(JointState, "/crane/joint_states", on_joints, newest)
+    return joints
+
+
+def _execute(spec: RunSpec, harness: Harness, ros, res: RunResult, startup_timeout_s: float,
+             kill_after_s: float | None, kill_node: str) -> None:
+    from rclpy.action import ActionClient
+
+    from crane_msgs.action import ExecuteMove
+    from crane_msgs.msg import ControllerStatus, SwayEstimate
+    from crane_msgs.srv import PlanMove
+
+    plant = "drive_bridge" if spec.plant == "modbus" else "sim_node"  # the node that publishes joint_states
+    taken = [0]  # callbacks of these subscriptions (_look)
+    joints = newest_joint_states(ros, taken)
     first_tracking: list[float] = []  # sim time of the controller's first TRACKING step (the plan's t = 0)
     last_status: list = []  # the newest ControllerStatus
 

@@ -1,11 +1,13 @@
 """Small rclpy helpers every node uses, written once: stamp <-> seconds, the /diagnostics message, a wall-clock
-timer that runs whatever the node's clock (``use_sim_time``), and the "time went back" test of a sim reset.
+timer that runs whatever the node's clock (``use_sim_time``), the "time went back" test of a sim reset, and a
+service call that asks again when no answer comes.
 
 Time itself (who owns it, how a lockstep step goes) is described once, in docs/architecture.md "Time".
 """
 from __future__ import annotations
 
-from typing import Callable, Iterable
+import time
+from typing import Any, Callable, Iterable
 
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -70,3 +72,31 @@ class Timeline:
 
     def reset(self) -> None:
         self.newest = None
+
+
+def call_with_retry(client, request, timeout_s: float, retry_s: float, spin_once: Callable[[], None],
+                    each_look: Callable[[], None] | None = None,
+                    on_retry: Callable[[], None] | None = None) -> tuple[Any | None, int]:
+    """(the first answer to ``request`` within ``timeout_s`` or None, the requests sent), sending it again every
+    ``retry_s`` without one. For requests that may be repeated: Fast DDS drops a response whose way back to the
+    client is not matched yet ("failed to send response (timeout)"), and ``wait_for_service`` /
+    ``service_is_ready`` only say the request path is; no answer ever comes to that request. ``spin_once`` spins
+    the client's node for at most a short while (e.g. 0.05 s); ``each_look`` runs before each look (it may
+    raise); ``on_retry`` before each request sent again."""
+    deadline = time.monotonic() + timeout_s
+    futures = [client.call_async(request)]
+    sent = time.monotonic()
+    while time.monotonic() < deadline:
+        if each_look is not None:
+            each_look()
+        done = next((f for f in futures if f.done()), None)
+        if done is not None:
+            return done.result(), len(futures)
+        if time.monotonic() - sent >= retry_s:
+            if on_retry is not None:
+                on_retry()
+            futures.append(client.call_async(request))
+            sent = time.monotonic()
+        spin_once()
+    done = next((f for f in futures if f.done()), None)
+    return (None if done is None else done.result()), len(futures)
